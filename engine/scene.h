@@ -1,0 +1,135 @@
+/* scene: the parameters of one run, read from an INI scene file.
+ *
+ * Every key has a documented default (scene_key_table(), printed by
+ * `gransim --help` and listed in the README). scene_load() validates every
+ * key (unknown section/key, type, range, contradictory geometry) and fills a
+ * one-line message "FILE:LINE: [section] key = value: what is allowed".
+ *
+ * Units (DESIGN.md section 2): particle diameter sigma = 1, mass m = 1,
+ * gravity g = 1; time in sqrt(sigma/g).
+ */
+#ifndef GS_SCENE_H
+#define GS_SCENE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+enum scene_geometry { SCENE_PERIODIC = 0, SCENE_CYLINDER = 1, SCENE_HARDSPHERE = 2 };
+
+/* One segment of a Gamma(t) protocol, in drive cycles counted from the end
+ * of settling. A step holds gamma0 until cycle `until`; a ramp goes linearly
+ * from gamma0 to gamma1, ending at `until`. The last segment has until = inf. */
+typedef struct scene_segment {
+    int ramp;
+    double gamma0, gamma1;
+    double until;
+} scene_segment;
+
+#define SCENE_MAX_SEGMENTS 32
+#define SCENE_STR 256
+
+/* Bit flags for [output] store and views. */
+enum {
+    SCENE_STORE_POSITIONS = 1 << 0,
+    SCENE_STORE_VELOCITIES = 1 << 1,
+    SCENE_STORE_ANGULAR = 1 << 2,
+};
+enum {
+    SCENE_VIEW_TOP = 1 << 0,
+    SCENE_VIEW_HEIGHT = 1 << 1,
+    SCENE_VIEW_SIDE = 1 << 2,
+    SCENE_VIEW_MOMENTUM = 1 << 3,
+    SCENE_VIEW_SPACETIME = 1 << 4,
+};
+
+/* Material of one collision partner kind (Walton operator, DESIGN.md s.3). */
+typedef struct scene_material {
+    double e0;    /* restitution above vc */
+    double vc;    /* crossover speed, e(u) = 1 - B u^(3/4) below it */
+    double mu;    /* sliding friction coefficient */
+    double beta0; /* tangential restitution of rolling contacts */
+} scene_material;
+
+typedef struct scene {
+    char path[SCENE_STR];     /* file it came from ("" for defaults) */
+
+    /* [layer] */
+    int dimension;            /* 2 or 3 */
+    int geometry;             /* enum scene_geometry */
+    double lx, ly;            /* periodic box edges (sigma) */
+    double diameter;          /* cylinder diameter (sigma) */
+    double depth;             /* N = H/sigma */
+    uint64_t seed;
+    double packing;           /* hard-sphere mode: volume fraction */
+    int64_t particles;        /* hard-sphere mode: count (0 = 4000) */
+    double temperature;       /* initial <v^2>/3 in hard-sphere mode; initial speed scale otherwise */
+
+    /* [drive] */
+    double gamma;             /* constant Gamma when no protocol */
+    double fstar;             /* f* = f sqrt(H/g) */
+    char protocol[SCENE_STR]; /* text, parsed into segments */
+    int nseg;
+    scene_segment seg[SCENE_MAX_SEGMENTS];
+
+    /* [material] */
+    scene_material grain, plate, wall;
+
+    /* [numerics] */
+    double rest_speed;        /* rest rule threshold on the plate (sqrt(g sigma)) */
+    double tc;                /* TC model time (sqrt(sigma/g)); 0 = off */
+    double root_tol;          /* gap accepted as contact by the root search (sigma) */
+    int64_t check_every;      /* run the invariant checker every so many events; 0 = never */
+
+    /* [run] */
+    double cycles;            /* drive cycles to run after settling */
+    double settle_cycles;     /* cycles on a still plate before driving */
+
+    /* [output] */
+    char file[SCENE_STR];
+    double frames_per_cycle;
+    double phase;             /* plate phase (fraction of a cycle) of the frames */
+    int store;                /* SCENE_STORE_* bits */
+    int views;                /* SCENE_VIEW_* bits */
+    int compress;             /* deflate level, 0 = none */
+    double field_cell;        /* bin size of stored fields (sigma) */
+    double slab_y;            /* side view: centre of the slab in y */
+    double slab_width;        /* side view: slab thickness in y */
+    char text[65536];         /* the scene file's text, stored in /parameters */
+} scene;
+
+/* Derived drive quantities (DESIGN.md s.2). */
+double scene_frequency(const scene *s); /* f = f* / sqrt(N)  (g = sigma = 1) */
+double scene_period(const scene *s);    /* T = 1/f */
+/* Number of particles the scene will create. */
+int64_t scene_particle_count(const scene *s);
+
+/* Fill every key with its default. */
+void scene_defaults(scene *s);
+
+/* Read `path` over the defaults, then apply `nset` overrides "section.key=value".
+ * Returns 0, or 2 with a one-line message in err. */
+int scene_load(scene *s, const char *path, const char *const *sets, int nset,
+               char *err, size_t errlen);
+
+/* Set one key from text, validated. `where` prefixes the message. */
+int scene_set(scene *s, const char *section, const char *key, const char *value,
+              const char *where, char *err, size_t errlen);
+
+/* Cross-key checks (geometry, protocol), run after all keys are set. */
+int scene_validate(scene *s, const char *where, char *err, size_t errlen);
+
+/* Gamma during drive cycle k (k counted from the end of settling). */
+double scene_gamma_at_cycle(const scene *s, double k);
+/* Largest Gamma the protocol ever reaches. */
+double scene_gamma_max(const scene *s);
+
+/* The key table, for --help, the README and /parameters. */
+typedef struct scene_key {
+    const char *section, *key, *type, *def, *help;
+} scene_key;
+const scene_key *scene_keys(int *count);
+/* Current value of a key as text (for /parameters). */
+int scene_get_text(const scene *s, const char *section, const char *key,
+                   char *out, size_t outlen);
+
+#endif

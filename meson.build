@@ -1,0 +1,26 @@
+project('gransim', 'c',
+  version : '0.1.0',
+  license : 'MIT',
+  meson_version : '>= 0.63',
+  default_options : ['c_std=c17', 'warning_level=2', 'buildtype=release', 'b_ndebug=if-release'])
+
+# IEEE arithmetic matters: event times are roots of nearly-degenerate functions
+# and the energy tests hold to 1e-9. Never add -ffast-math or -Ofast here.
+cc = meson.get_compiler('c')
+add_project_arguments(cc.get_supported_arguments([
+  '-D_POSIX_C_SOURCE=200809L', '-Wshadow', '-Wstrict-prototypes',
+  '-Wno-unused-parameter', '-fno-fast-math']), language : 'c')
+
+fs = import('fs')
+m_dep = cc.find_library('m')
+hdf5_dep = dependency('hdf5', language : 'c')
+inih_dep = dependency('inih')
+
+subdir('engine')
+if get_option('render')
+  subdir('render')
+endif
+subdir('tools')
+if get_option('tests')
+  subdir('tests')
+endif
