@@ -8,7 +8,7 @@ project('gransim', 'c',
 # and the energy tests hold to 1e-9. Never add -ffast-math or -Ofast here.
 cc = meson.get_compiler('c')
 add_project_arguments(cc.get_supported_arguments([
-  '-D_POSIX_C_SOURCE=200809L', '-Wshadow', '-Wstrict-prototypes',
+  '-D_DEFAULT_SOURCE', '-Wshadow', '-Wstrict-prototypes',
   '-Wno-unused-parameter', '-fno-fast-math']), language : 'c')
 
 fs = import('fs')

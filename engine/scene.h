@@ -127,7 +127,8 @@ double scene_gamma_max(const scene *s);
 typedef struct scene_key {
     const char *section, *key, *type, *def, *help;
 } scene_key;
-const scene_key *scene_keys(int *count);
+int scene_key_count(void);
+void scene_key_get(int i, scene_key *out);
 /* Current value of a key as text (for /parameters). */
 int scene_get_text(const scene *s, const char *section, const char *key,
                    char *out, size_t outlen);

@@ -1,6 +1,8 @@
 # The programs users type. Each block belongs to one program.
+gs_defs = ['-DGS_SOURCE_ROOT="@0@"'.format(meson.project_source_root()),
+  '-DGS_DATADIR="@0@"'.format(get_option('prefix') / get_option('datadir') / 'gransim')]
 gransim_exe = executable('gransim', 'gransim.c', 'progress.c',
-  dependencies : engine_dep, install : true)
+  c_args : gs_defs, dependencies : engine_dep, install : true)
 
 # plot.c: small cairo line/scatter plots, PNG out (granball, granstat).
 cairo_dep = dependency('cairo', required : false)

@@ -1,0 +1,151 @@
+#include "drive.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+struct drive {
+    double omega, T;
+    double t_start, t_end;
+    int64_t ncyc;      /* cycles tabulated; later cycles keep the last amplitude */
+    double *amp;       /* A_k */
+    double *gam;       /* Gamma_k */
+    double amax_acc;   /* g Gamma_max */
+    double zmin;
+    int still;         /* no plate motion at all (hard-sphere mode) */
+};
+
+drive *drive_create(const scene *s, char *err, size_t errlen)
+{
+    drive *d = calloc(1, sizeof *d);
+    if (!d) {
+        snprintf(err, errlen, "out of memory");
+        return NULL;
+    }
+    if (s->geometry == SCENE_HARDSPHERE) {
+        d->still = 1;
+        d->omega = 2 * M_PI;
+        d->T = 1.0;
+        d->t_start = 0.0;
+        d->t_end = s->cycles;
+        return d;
+    }
+    double f = scene_frequency(s);
+    d->omega = 2 * M_PI * f;
+    d->T = 1.0 / f;
+    d->ncyc = (int64_t)ceil(s->settle_cycles + s->cycles) + 2;
+    d->amp = malloc((size_t)d->ncyc * sizeof *d->amp);
+    d->gam = malloc((size_t)d->ncyc * sizeof *d->gam);
+    if (!d->amp || !d->gam) {
+        snprintf(err, errlen, "out of memory for %lld drive cycles", (long long)d->ncyc);
+        drive_destroy(d);
+        return NULL;
+    }
+    double gmax = 0;
+    for (int64_t k = 0; k < d->ncyc; k++) {
+        /* Engine cycle k: a still plate while settling, then protocol cycle
+         * k - settle (a non-integer settle count rounds the start up to a
+         * zero crossing). */
+        double kk = (double)k - ceil(s->settle_cycles);
+        double g = kk < 0 ? 0.0 : scene_gamma_at_cycle(s, kk);
+        d->gam[k] = g;
+        d->amp[k] = g / (d->omega * d->omega); /* A = Gamma g / omega^2, g = 1 */
+        gmax = fmax(gmax, g);
+    }
+    d->t_start = ceil(s->settle_cycles) * d->T;
+    d->t_end = d->t_start + s->cycles * d->T;
+    d->amax_acc = gmax;
+    d->zmin = -gmax / (d->omega * d->omega);
+    return d;
+}
+
+void drive_destroy(drive *d)
+{
+    if (!d)
+        return;
+    free(d->amp);
+    free(d->gam);
+    free(d);
+}
+
+static int64_t cycle_of(const drive *d, double t)
+{
+    double k = floor(t / d->T);
+    if (k < 0)
+        return 0;
+    if (k >= (double)d->ncyc)
+        return d->ncyc - 1;
+    return (int64_t)k;
+}
+
+double drive_omega(const drive *d) { return d->omega; }
+double drive_period(const drive *d) { return d->T; }
+double drive_start(const drive *d) { return d->t_start; }
+double drive_end(const drive *d) { return d->t_end; }
+double drive_amax(const drive *d) { return d->amax_acc; }
+double drive_zmin(const drive *d) { return d->zmin; }
+
+double drive_gamma(const drive *d, double t) { return d->still ? 0.0 : d->gam[cycle_of(d, t)]; }
+double drive_amp(const drive *d, double t) { return d->still ? 0.0 : d->amp[cycle_of(d, t)]; }
+
+double drive_z(const drive *d, double t)
+{
+    return d->still ? 0.0 : d->amp[cycle_of(d, t)] * sin(d->omega * t);
+}
+
+double drive_v(const drive *d, double t)
+{
+    return d->still ? 0.0 : d->amp[cycle_of(d, t)] * d->omega * cos(d->omega * t);
+}
+
+double drive_a(const drive *d, double t)
+{
+    return d->still ? 0.0 : -d->amp[cycle_of(d, t)] * d->omega * d->omega * sin(d->omega * t);
+}
+
+double drive_next_change(const drive *d, double t)
+{
+    if (d->still)
+        return HUGE_VAL;
+    double k = floor(t / d->T) + 1.0;
+    double tn = k * d->T;
+    return tn > t ? tn : tn + d->T;
+}
+
+double drive_phase(const drive *d, double t)
+{
+    double p = t / d->T - floor(t / d->T);
+    return p >= 1.0 ? 0.0 : p;
+}
+
+/* a_p <= -g  <=>  Gamma_k sin(omega t) >= 1: within cycle k the window is
+ * phase angle [phi1, pi - phi1], phi1 = asin(1/Gamma_k). */
+double drive_takeoff(const drive *d, double t)
+{
+    if (d->still)
+        return HUGE_VAL;
+    for (int64_t k = cycle_of(d, t); k < d->ncyc; k++) {
+        double g = d->gam[k];
+        if (g <= 1.0)
+            continue;
+        double phi1 = asin(1.0 / g);
+        double t0 = (double)k * d->T + phi1 / d->omega;
+        double t1 = (double)k * d->T + (M_PI - phi1) / d->omega;
+        if (t <= t0)
+            return t0;
+        if (t <= t1)
+            return t;
+    }
+    return HUGE_VAL;
+}
+
+double drive_window_end(const drive *d, double t)
+{
+    int64_t k = cycle_of(d, t);
+    double g = d->gam[k];
+    if (g <= 1.0)
+        return t;
+    double phi1 = asin(1.0 / g);
+    double t1 = (double)k * d->T + (M_PI - phi1) / d->omega;
+    return t1 > t ? t1 : t;
+}

@@ -1,0 +1,157 @@
+#include "grid.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+grid *grid_create(size_t n, const double lo[3], const double len[3], const int periodic[3],
+                  const int active[3], double min_cell, char *err, size_t errlen)
+{
+    grid *g = calloc(1, sizeof *g);
+    if (!g) {
+        snprintf(err, errlen, "out of memory");
+        return NULL;
+    }
+    g->ncells = 1;
+    for (int d = 0; d < 3; d++) {
+        g->lo[d] = lo[d];
+        g->len[d] = len[d];
+        g->periodic[d] = periodic[d] && active[d];
+        int nc = active[d] ? (int)floor(len[d] / min_cell) : 1;
+        if (nc < 1)
+            nc = 1;
+        /* Periodic wrap needs 3 distinct cells, else a neighbour appears twice. */
+        if (g->periodic[d] && nc < 3) {
+            snprintf(err, errlen, "periodic edge %g is shorter than 3 cells of %g", len[d], min_cell);
+            free(g);
+            return NULL;
+        }
+        g->nc[d] = nc;
+        g->h[d] = len[d] / nc;
+        g->ncells *= (size_t)nc;
+    }
+    if (g->ncells > (size_t)1 << 30) {
+        snprintf(err, errlen, "cell grid of %zu cells is too large", g->ncells);
+        free(g);
+        return NULL;
+    }
+    g->n = n;
+    g->head = malloc(g->ncells * sizeof *g->head);
+    g->next = malloc(n * sizeof *g->next);
+    g->prev = malloc(n * sizeof *g->prev);
+    g->cell = malloc(n * sizeof *g->cell);
+    if (!g->head || !g->next || !g->prev || !g->cell) {
+        snprintf(err, errlen, "out of memory for %zu cells", g->ncells);
+        grid_destroy(g);
+        return NULL;
+    }
+    for (size_t c = 0; c < g->ncells; c++)
+        g->head[c] = -1;
+    for (size_t i = 0; i < n; i++)
+        g->cell[i] = -1;
+    return g;
+}
+
+void grid_destroy(grid *g)
+{
+    if (!g)
+        return;
+    free(g->head);
+    free(g->next);
+    free(g->prev);
+    free(g->cell);
+    free(g);
+}
+
+void grid_locate(const grid *g, const double r[3], int c[3])
+{
+    for (int d = 0; d < 3; d++) {
+        int k = (int)floor((r[d] - g->lo[d]) / g->h[d]);
+        if (g->periodic[d]) {
+            k %= g->nc[d];
+            if (k < 0)
+                k += g->nc[d];
+        } else {
+            if (k < 0)
+                k = 0;
+            if (k >= g->nc[d])
+                k = g->nc[d] - 1;
+        }
+        c[d] = k;
+    }
+}
+
+void grid_bounds(const grid *g, int c, int d, double *lo, double *hi)
+{
+    *lo = g->lo[d] + c * g->h[d];
+    *hi = g->lo[d] + (c + 1) * g->h[d];
+    if (!g->periodic[d]) {
+        if (c == 0)
+            *lo = -HUGE_VAL;
+        if (c == g->nc[d] - 1)
+            *hi = HUGE_VAL;
+    }
+}
+
+void grid_insert(grid *g, int i, int cell)
+{
+    g->cell[i] = cell;
+    g->prev[i] = -1;
+    g->next[i] = g->head[cell];
+    if (g->head[cell] >= 0)
+        g->prev[g->head[cell]] = i;
+    g->head[cell] = i;
+}
+
+void grid_remove(grid *g, int i)
+{
+    int c = g->cell[i];
+    if (g->prev[i] >= 0)
+        g->next[g->prev[i]] = g->next[i];
+    else
+        g->head[c] = g->next[i];
+    if (g->next[i] >= 0)
+        g->prev[g->next[i]] = g->prev[i];
+    g->cell[i] = -1;
+}
+
+int grid_neighbours(const grid *g, int cell, grid_nb out[27])
+{
+    int c[3];
+    grid_coords(g, cell, c);
+    int lo[3], hi[3];
+    for (int d = 0; d < 3; d++) {
+        lo[d] = g->nc[d] == 1 ? 0 : -1;
+        hi[d] = g->nc[d] == 1 ? 0 : 1;
+    }
+    int m = 0;
+    for (int dz = lo[2]; dz <= hi[2]; dz++)
+        for (int dy = lo[1]; dy <= hi[1]; dy++)
+            for (int dx = lo[0]; dx <= hi[0]; dx++) {
+                int off[3] = {dx, dy, dz}, nc[3];
+                double shift[3] = {0, 0, 0};
+                int ok = 1;
+                for (int d = 0; d < 3 && ok; d++) {
+                    nc[d] = c[d] + off[d];
+                    if (nc[d] < 0 || nc[d] >= g->nc[d]) {
+                        if (!g->periodic[d]) {
+                            ok = 0;
+                        } else if (nc[d] < 0) {
+                            nc[d] += g->nc[d];
+                            shift[d] = -g->len[d];
+                        } else {
+                            nc[d] -= g->nc[d];
+                            shift[d] = g->len[d];
+                        }
+                    }
+                }
+                if (!ok)
+                    continue;
+                out[m].cell = grid_index(g, nc);
+                out[m].shift[0] = shift[0];
+                out[m].shift[1] = shift[1];
+                out[m].shift[2] = shift[2];
+                m++;
+            }
+    return m;
+}

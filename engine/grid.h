@@ -1,0 +1,55 @@
+/* grid: cell lists for neighbour search.
+ *
+ * Cells are at least one diameter wide, so a grain can only touch grains in
+ * its own and the 26 (8 in 2D) surrounding cells. Periodic dimensions wrap
+ * with a shift vector; along a non-periodic dimension the first cell reaches
+ * down to -inf and the last up to +inf, so any flight height is held (a grain
+ * thrown high sits in the top layer of cells, never outside the grid).
+ *
+ * The struct is public so that the event loop can walk cell lists without a
+ * call per grain; only grid.c writes it. */
+#ifndef GS_GRID_H
+#define GS_GRID_H
+#include <stddef.h>
+
+typedef struct grid {
+    int nc[3];          /* cells per dimension (1 for an inactive dimension) */
+    double lo[3], len[3], h[3];
+    int periodic[3];
+    int *head;          /* first grain of each cell, -1 if empty */
+    int *next, *prev;   /* doubly linked cell lists */
+    int *cell;          /* cell of each grain */
+    size_t ncells, n;
+} grid;
+
+typedef struct grid_nb {
+    int cell;
+    double shift[3];    /* add to the neighbour's position (periodic images) */
+} grid_nb;
+
+grid *grid_create(size_t n, const double lo[3], const double len[3], const int periodic[3],
+                  const int active[3], double min_cell, char *err, size_t errlen);
+void grid_destroy(grid *g);
+
+/* Cell coordinates of a position (wrapped along periodic, clamped otherwise). */
+void grid_locate(const grid *g, const double r[3], int c[3]);
+static inline int grid_index(const grid *g, const int c[3])
+{
+    return (c[2] * g->nc[1] + c[1]) * g->nc[0] + c[0];
+}
+static inline void grid_coords(const grid *g, int idx, int c[3])
+{
+    c[0] = idx % g->nc[0];
+    c[1] = (idx / g->nc[0]) % g->nc[1];
+    c[2] = idx / (g->nc[0] * g->nc[1]);
+}
+/* Lower and upper bound of cell coordinate c along d (+-inf at open ends). */
+void grid_bounds(const grid *g, int c, int d, double *lo, double *hi);
+
+void grid_insert(grid *g, int i, int cell);
+void grid_remove(grid *g, int i);
+
+/* The distinct neighbour cells of a cell (itself included), at most 27. */
+int grid_neighbours(const grid *g, int cell, grid_nb out[27]);
+
+#endif

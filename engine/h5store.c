@@ -1,0 +1,481 @@
+#include "h5store.h"
+
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include <hdf5.h>
+
+#define MAX_SERIES 64
+#define MAX_RANK 3
+
+/* One H5MD time series: a group with step, time and value[T][...]. Series
+ * that share a clock hard-link step and time to the first one's. */
+typedef struct series {
+    hid_t value;
+    hid_t step, time;   /* -1 when linked to another series' clock */
+    int rank;           /* per-frame rank */
+    hsize_t dims[MAX_RANK];
+    hid_t memtype;
+    const void *data;   /* set per frame */
+    size_t elsize, nel;
+} series;
+
+struct h5s {
+    hid_t file;
+    char path[SCENE_STR];
+    series s[MAX_SERIES];
+    int ns;
+    int pos_id, vel_id, ang_id;
+    int pz_id, pv_id, gam_id, ph_id, cy_id;
+    int ev_id[SIM_NCOUNTERS];
+    int nfield_first;   /* series ids from here on are fields */
+    int64_t T;
+    uint64_t bytes;
+    int compress;
+};
+
+static void h5_quiet(void) { H5Eset_auto2(H5E_DEFAULT, NULL, NULL); }
+
+static int fail(char *err, size_t errlen, const char *path, const char *what)
+{
+    snprintf(err, errlen, "%s: cannot write %s (HDF5 error; disk full or permissions?)", path, what);
+    return 1;
+}
+
+static int attr_str(hid_t obj, const char *name, const char *val)
+{
+    hid_t t = H5Tcopy(H5T_C_S1);
+    H5Tset_size(t, strlen(val) + 1);
+    H5Tset_strpad(t, H5T_STR_NULLTERM);
+    hid_t sp = H5Screate(H5S_SCALAR);
+    hid_t a = H5Acreate2(obj, name, t, sp, H5P_DEFAULT, H5P_DEFAULT);
+    herr_t rc = a < 0 ? -1 : H5Awrite(a, t, val);
+    if (a >= 0)
+        H5Aclose(a);
+    H5Sclose(sp);
+    H5Tclose(t);
+    return rc < 0;
+}
+
+static int attr_num(hid_t obj, const char *name, hid_t type, const void *val, hsize_t n)
+{
+    hid_t sp = n == 1 ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &n, NULL);
+    hid_t a = H5Acreate2(obj, name, type, sp, H5P_DEFAULT, H5P_DEFAULT);
+    herr_t rc = a < 0 ? -1 : H5Awrite(a, type, val);
+    if (a >= 0)
+        H5Aclose(a);
+    H5Sclose(sp);
+    return rc < 0;
+}
+
+static int attr_strs(hid_t obj, const char *name, const char *const *vals, int n)
+{
+    size_t w = 1;
+    for (int i = 0; i < n; i++)
+        if (strlen(vals[i]) + 1 > w)
+            w = strlen(vals[i]) + 1;
+    char *buf = calloc((size_t)n, w);
+    if (!buf)
+        return 1;
+    for (int i = 0; i < n; i++)
+        memcpy(buf + (size_t)i * w, vals[i], strlen(vals[i]));
+    hid_t t = H5Tcopy(H5T_C_S1);
+    H5Tset_size(t, w);
+    hsize_t dn = (hsize_t)n;
+    hid_t sp = H5Screate_simple(1, &dn, NULL);
+    hid_t a = H5Acreate2(obj, name, t, sp, H5P_DEFAULT, H5P_DEFAULT);
+    herr_t rc = a < 0 ? -1 : H5Awrite(a, t, buf);
+    if (a >= 0)
+        H5Aclose(a);
+    H5Sclose(sp);
+    H5Tclose(t);
+    free(buf);
+    return rc < 0;
+}
+
+static hid_t make_group(hid_t file, const char *path)
+{
+    hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
+    H5Pset_create_intermediate_group(lcpl, 1);
+    hid_t g = H5Gcreate2(file, path, lcpl, H5P_DEFAULT, H5P_DEFAULT);
+    H5Pclose(lcpl);
+    return g;
+}
+
+/* An extendable dataset of per-frame shape dims[rank], chunked `chunk_t`
+ * frames per chunk. */
+static hid_t make_ext(hid_t loc, const char *name, hid_t ftype, int rank, const hsize_t *dims,
+                      hsize_t chunk_t, int compress)
+{
+    hsize_t cur[MAX_RANK + 1] = {0}, max[MAX_RANK + 1], chunk[MAX_RANK + 1];
+    max[0] = H5S_UNLIMITED;
+    chunk[0] = chunk_t;
+    for (int k = 0; k < rank; k++) {
+        cur[k + 1] = max[k + 1] = chunk[k + 1] = dims[k];
+    }
+    hid_t sp = H5Screate_simple(rank + 1, cur, max);
+    hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+    H5Pset_chunk(dcpl, rank + 1, chunk);
+    if (compress > 0) {
+        H5Pset_shuffle(dcpl);
+        H5Pset_deflate(dcpl, (unsigned)compress);
+    }
+    hid_t d = H5Dcreate2(loc, name, ftype, sp, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+    H5Pclose(dcpl);
+    H5Sclose(sp);
+    return d;
+}
+
+/* Declare a series in group `gpath`. clock_of >= 0 links step/time to that
+ * series' clock. Returns the id or -1. */
+static int add_series(h5s *h, const char *gpath, hid_t ftype, hid_t memtype, size_t elsize, int rank,
+                      const hsize_t *dims, int clock_of, int compress)
+{
+    if (h->ns == MAX_SERIES)
+        return -1;
+    hid_t g = make_group(h->file, gpath);
+    if (g < 0)
+        return -1;
+    series *s = &h->s[h->ns];
+    memset(s, 0, sizeof *s);
+    s->rank = rank;
+    s->nel = 1;
+    for (int k = 0; k < rank; k++) {
+        s->dims[k] = dims[k];
+        s->nel *= dims[k];
+    }
+    s->memtype = memtype;
+    s->elsize = elsize;
+    /* Large frames get a chunk each; small series share chunks of 256 frames. */
+    hsize_t ct = s->nel * elsize >= 4096 ? 1 : 256;
+    s->value = make_ext(g, "value", ftype, rank, dims, ct, s->nel * elsize >= 4096 ? compress : 0);
+    s->step = s->time = -1;
+    int ok = s->value >= 0;
+    if (ok && clock_of < 0) {
+        s->step = make_ext(g, "step", H5T_STD_I64LE, 0, NULL, 256, 0);
+        s->time = make_ext(g, "time", H5T_IEEE_F64LE, 0, NULL, 256, 0);
+        ok = s->step >= 0 && s->time >= 0;
+    } else if (ok) {
+        /* H5MD: step and time may be hard links to another element's. */
+        char src[512];
+        ssize_t l = H5Iget_name(h->s[clock_of].step, src, sizeof src);
+        ok = l > 0 && (size_t)l < sizeof src;
+        if (ok) {
+            char *slash = strrchr(src, '/');
+            *slash = '\0';
+            char a[600], b[600];
+            snprintf(a, sizeof a, "%s/step", src);
+            snprintf(b, sizeof b, "%s/time", src);
+            ok = H5Lcreate_hard(h->file, a, g, "step", H5P_DEFAULT, H5P_DEFAULT) >= 0 &&
+                 H5Lcreate_hard(h->file, b, g, "time", H5P_DEFAULT, H5P_DEFAULT) >= 0;
+        }
+    }
+    H5Gclose(g);
+    if (!ok)
+        return -1;
+    return h->ns++;
+}
+
+static int write_parameters(h5s *h, const scene *sc, const h5s_geom *geo)
+{
+    hid_t p = make_group(h->file, "/parameters");
+    if (p < 0)
+        return 1;
+    int bad = attr_str(p, "scene", sc->text[0] ? sc->text : "; defaults\n");
+    int nk = scene_key_count();
+    for (int i = 0; i < nk && !bad; i++) {
+        scene_key k;
+        scene_key_get(i, &k);
+        char path[64];
+        snprintf(path, sizeof path, "/parameters/%s", k.section);
+        hid_t g = H5Lexists(h->file, path, H5P_DEFAULT) > 0 ? H5Gopen2(h->file, path, H5P_DEFAULT)
+                                                           : make_group(h->file, path);
+        if (g < 0)
+            return 1;
+        char val[SCENE_STR];
+        int kind = scene_get_text(sc, k.section, k.key, val, sizeof val);
+        if (kind == 0) {
+            double d = strtod(val, NULL);
+            bad |= attr_num(g, k.key, H5T_NATIVE_DOUBLE, &d, 1);
+        } else if (kind == 1) {
+            long long v = strtoll(val, NULL, 10);
+            int64_t v64 = v;
+            bad |= attr_num(g, k.key, H5T_NATIVE_INT64, &v64, 1);
+        } else {
+            bad |= attr_str(g, k.key, val);
+        }
+        H5Gclose(g);
+    }
+    hid_t gl = H5Gopen2(h->file, "/parameters/layer", H5P_DEFAULT);
+    hid_t gd = H5Gopen2(h->file, "/parameters/drive", H5P_DEFAULT);
+    int64_t n = (int64_t)geo->n;
+    if (gl >= 0)
+        bad |= attr_num(gl, "particles_actual", H5T_NATIVE_INT64, &n, 1);
+    if (gd >= 0) {
+        bad |= attr_num(gd, "frequency", H5T_NATIVE_DOUBLE, &geo->frequency, 1);
+        bad |= attr_num(gd, "period", H5T_NATIVE_DOUBLE, &geo->period, 1);
+    }
+    if (gl >= 0)
+        H5Gclose(gl);
+    if (gd >= 0)
+        H5Gclose(gd);
+    H5Gclose(p);
+    return bad;
+}
+
+static int write_header(h5s *h, const scene *sc, const h5s_geom *geo)
+{
+    int bad = attr_str(h->file, "status", "running");
+    hid_t g = make_group(h->file, "/h5md");
+    if (g < 0)
+        return 1;
+    int ver[2] = {1, 1};
+    bad |= attr_num(g, "version", H5T_NATIVE_INT, ver, 2);
+    hid_t a = make_group(h->file, "/h5md/author");
+    hid_t c = make_group(h->file, "/h5md/creator");
+    if (a < 0 || c < 0)
+        return 1;
+    const char *user = getenv("USER");
+    bad |= attr_str(a, "name", user && user[0] ? user : "gransim user");
+    bad |= attr_str(c, "name", "gransim");
+    bad |= attr_str(c, "version", "0.1.0");
+    H5Gclose(a);
+    H5Gclose(c);
+    H5Gclose(g);
+    hid_t box = make_group(h->file, "/particles/grains/box");
+    if (box < 0)
+        return 1;
+    int dim = 3;
+    bad |= attr_num(box, "dimension", H5T_NATIVE_INT, &dim, 1);
+    bad |= attr_strs(box, "boundary", geo->boundary, 3);
+    hsize_t three = 3;
+    hid_t sp = H5Screate_simple(1, &three, NULL);
+    hid_t e = H5Dcreate2(box, "edges", H5T_IEEE_F64LE, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    bad |= e < 0 || H5Dwrite(e, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, geo->edges) < 0;
+    if (e >= 0)
+        H5Dclose(e);
+    H5Sclose(sp);
+    H5Gclose(box);
+    return bad | write_parameters(h, sc, geo);
+}
+
+h5s *h5s_create(const char *path, int force, const scene *sc, const h5s_geom *geo,
+                char *err, size_t errlen)
+{
+    h5_quiet();
+    if (!force && access(path, F_OK) == 0) {
+        snprintf(err, errlen, "%s: exists; choose another -o or pass --force to overwrite", path);
+        return NULL;
+    }
+    h5s *h = calloc(1, sizeof *h);
+    if (!h) {
+        snprintf(err, errlen, "out of memory");
+        return NULL;
+    }
+    snprintf(h->path, sizeof h->path, "%s", path);
+    h->compress = sc->compress;
+    h->pos_id = h->vel_id = h->ang_id = -1;
+    h->file = H5Fcreate(path, force ? H5F_ACC_TRUNC : H5F_ACC_EXCL, H5P_DEFAULT, H5P_DEFAULT);
+    if (h->file < 0) {
+        snprintf(err, errlen, "%s: cannot create the file: %s", path,
+                 errno ? strerror(errno) : "HDF5 refused it");
+        free(h);
+        return NULL;
+    }
+    if (write_header(h, sc, geo)) {
+        fail(err, errlen, path, "the header");
+        h5s_close(h, 0, NULL, 0);
+        return NULL;
+    }
+    hsize_t pd[2] = {geo->n, 3};
+    int clock = -1;
+    const struct { int flag; const char *g; int *id; } ps[3] = {
+        {SCENE_STORE_POSITIONS, "/particles/grains/position", &h->pos_id},
+        {SCENE_STORE_VELOCITIES, "/particles/grains/velocity", &h->vel_id},
+        {SCENE_STORE_ANGULAR, "/particles/grains/angular_velocity", &h->ang_id},
+    };
+    for (int k = 0; k < 3; k++) {
+        if (!(sc->store & ps[k].flag))
+            continue;
+        *ps[k].id = add_series(h, ps[k].g, H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, sizeof(float), 2, pd,
+                               clock, h->compress);
+        if (*ps[k].id < 0) {
+            fail(err, errlen, path, ps[k].g);
+            h5s_close(h, 0, NULL, 0);
+            return NULL;
+        }
+        if (clock < 0)
+            clock = *ps[k].id;
+    }
+    const struct { const char *g; int *id; } obs[5] = {
+        {"/observables/plate_position", &h->pz_id}, {"/observables/plate_velocity", &h->pv_id},
+        {"/observables/gamma", &h->gam_id},         {"/observables/phase", &h->ph_id},
+        {"/observables/cycle", &h->cy_id},
+    };
+    int oclock = -1;
+    for (int k = 0; k < 5; k++) {
+        *obs[k].id = add_series(h, obs[k].g, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, sizeof(double), 0,
+                                NULL, oclock, 0);
+        if (*obs[k].id < 0) {
+            fail(err, errlen, path, obs[k].g);
+            h5s_close(h, 0, NULL, 0);
+            return NULL;
+        }
+        if (oclock < 0)
+            oclock = *obs[k].id;
+    }
+    for (int k = 0; k < SIM_NCOUNTERS; k++) {
+        char g[96];
+        snprintf(g, sizeof g, "/observables/events/%s", sim_counter_names[k]);
+        h->ev_id[k] = add_series(h, g, H5T_STD_I64LE, H5T_NATIVE_UINT64, sizeof(uint64_t), 0, NULL,
+                                 oclock, 0);
+        if (h->ev_id[k] < 0) {
+            fail(err, errlen, path, g);
+            h5s_close(h, 0, NULL, 0);
+            return NULL;
+        }
+    }
+    h->nfield_first = h->ns;
+    if (H5Fflush(h->file, H5F_SCOPE_GLOBAL) < 0) {
+        fail(err, errlen, path, "the header");
+        h5s_close(h, 0, NULL, 0);
+        return NULL;
+    }
+    return h;
+}
+
+int h5s_add_field(h5s *h, const char *name, int rank, const size_t *dims, const double cell[2],
+                  const double origin[2], char *err, size_t errlen)
+{
+    if (h->T > 0 || rank > MAX_RANK) {
+        snprintf(err, errlen, "%s: field %s declared too late or of rank %d", h->path, name, rank);
+        return -1;
+    }
+    char g[256];
+    if (name[0] == '/')
+        snprintf(g, sizeof g, "%s", name);
+    else
+        snprintf(g, sizeof g, "/observables/%s", name);
+    hsize_t hd[MAX_RANK];
+    for (int k = 0; k < rank; k++)
+        hd[k] = dims[k];
+    int id = add_series(h, g, H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, sizeof(float), rank, hd, h->pz_id,
+                        h->compress);
+    if (id < 0) {
+        fail(err, errlen, h->path, g);
+        return -1;
+    }
+    hid_t grp = H5Gopen2(h->file, g, H5P_DEFAULT);
+    int bad = grp < 0;
+    if (!bad && cell)
+        bad |= attr_num(grp, "cell", H5T_NATIVE_DOUBLE, cell, 2);
+    if (!bad && origin)
+        bad |= attr_num(grp, "origin", H5T_NATIVE_DOUBLE, origin, 2);
+    if (grp >= 0)
+        H5Gclose(grp);
+    if (bad) {
+        fail(err, errlen, h->path, g);
+        return -1;
+    }
+    return id;
+}
+
+int h5s_set_field(h5s *h, int id, const float *data)
+{
+    if (id < h->nfield_first || id >= h->ns)
+        return 1;
+    h->s[id].data = data;
+    return 0;
+}
+
+static int append(h5s *h, hid_t d, int rank, const hsize_t *dims, hid_t memtype, const void *buf)
+{
+    hsize_t size[MAX_RANK + 1], start[MAX_RANK + 1] = {0}, count[MAX_RANK + 1];
+    size[0] = (hsize_t)h->T + 1;
+    start[0] = (hsize_t)h->T;
+    count[0] = 1;
+    for (int k = 0; k < rank; k++) {
+        size[k + 1] = count[k + 1] = dims[k];
+    }
+    if (H5Dset_extent(d, size) < 0)
+        return 1;
+    hid_t fs = H5Dget_space(d);
+    H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, NULL, count, NULL);
+    hid_t ms = H5Screate_simple(rank + 1, count, NULL);
+    herr_t rc = H5Dwrite(d, memtype, ms, fs, H5P_DEFAULT, buf);
+    H5Sclose(ms);
+    H5Sclose(fs);
+    return rc < 0;
+}
+
+int h5s_write_frame(h5s *h, const sim_frame *fr, char *err, size_t errlen)
+{
+    if (h->pos_id >= 0)
+        h->s[h->pos_id].data = fr->pos;
+    if (h->vel_id >= 0)
+        h->s[h->vel_id].data = fr->vel;
+    if (h->ang_id >= 0)
+        h->s[h->ang_id].data = fr->angvel;
+    double obs[5] = {fr->plate_z, fr->plate_v, fr->gamma, fr->phase, fr->cycle};
+    const int oid[5] = {h->pz_id, h->pv_id, h->gam_id, h->ph_id, h->cy_id};
+    for (int k = 0; k < 5; k++)
+        h->s[oid[k]].data = &obs[k];
+    uint64_t cnt[SIM_NCOUNTERS];
+    sim_counters_array(&fr->counters, cnt);
+    for (int k = 0; k < SIM_NCOUNTERS; k++)
+        h->s[h->ev_id[k]].data = &cnt[k];
+    for (int k = 0; k < h->ns; k++) {
+        series *s = &h->s[k];
+        if (!s->data) {
+            snprintf(err, errlen, "%s: no data for series %d at frame %lld", h->path, k,
+                     (long long)fr->index);
+            return 1;
+        }
+        if (s->step >= 0) {
+            int64_t step = fr->step;
+            if (append(h, s->step, 0, NULL, H5T_NATIVE_INT64, &step) ||
+                append(h, s->time, 0, NULL, H5T_NATIVE_DOUBLE, &fr->time))
+                return fail(err, errlen, h->path, "a frame's clock");
+        }
+        if (append(h, s->value, s->rank, s->dims, s->memtype, s->data))
+            return fail(err, errlen, h->path, "a frame");
+        h->bytes += s->nel * s->elsize;
+        s->data = NULL;
+    }
+    h->T++;
+    /* Flush every frame: a run killed now keeps every completed frame. */
+    if (H5Fflush(h->file, H5F_SCOPE_GLOBAL) < 0)
+        return fail(err, errlen, h->path, "(flush) a frame");
+    return 0;
+}
+
+int64_t h5s_frames(const h5s *h) { return h->T; }
+uint64_t h5s_bytes(const h5s *h) { return h->bytes; }
+
+int h5s_close(h5s *h, int complete, char *err, size_t errlen)
+{
+    if (!h)
+        return 0;
+    int bad = 0;
+    if (complete && h->file >= 0) {
+        if (H5Adelete(h->file, "status") < 0 || attr_str(h->file, "status", "complete"))
+            bad = 1;
+    }
+    for (int k = 0; k < h->ns; k++) {
+        if (h->s[k].value >= 0)
+            H5Dclose(h->s[k].value);
+        if (h->s[k].step >= 0)
+            H5Dclose(h->s[k].step);
+        if (h->s[k].time >= 0)
+            H5Dclose(h->s[k].time);
+    }
+    if (h->file >= 0 && H5Fclose(h->file) < 0)
+        bad = 1;
+    if (bad && err)
+        fail(err, errlen, h->path, "the end of the run");
+    free(h);
+    return bad;
+}

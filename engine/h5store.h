@@ -1,0 +1,51 @@
+/* h5store: writes a run to sim.h5 in the H5MD 1.1 layout (docs/FORMAT.md).
+ *
+ * Every per-frame dataset is chunked and extendable along time; the file is
+ * flushed after each frame, so a run killed at any moment leaves a file that
+ * HDF5 readers open, holding every completed frame. The root attribute
+ * `status` says "running" until h5s_close(..., complete = 1) writes
+ * "complete", so a cut-short file never passes for a finished one. */
+#ifndef GS_H5STORE_H
+#define GS_H5STORE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "scene.h"
+#include "sim.h"
+
+typedef struct h5s h5s;
+
+typedef struct h5s_geom {
+    size_t n;                /* grains */
+    double edges[3];         /* box edges (cylinder: D, D, 0) */
+    const char *boundary[3]; /* "periodic" or "none" */
+    double frequency, period;
+} h5s_geom;
+
+/* Create `path` (refused if it exists, unless force). Writes /h5md,
+ * /parameters and the box, and declares the particle series the scene's
+ * [output] store asks for. */
+h5s *h5s_create(const char *path, int force, const scene *sc, const h5s_geom *g,
+                char *err, size_t errlen);
+
+/* Declare a float field series /observables/<name> (or a path relative to the
+ * root when name starts with '/') of per-frame shape dims[rank]; cell and
+ * origin (may be NULL) become attributes. Returns its id (>= 0) or -1. Call
+ * before the first frame. */
+int h5s_add_field(h5s *h, const char *name, int rank, const size_t *dims, const double cell[2],
+                  const double origin[2], char *err, size_t errlen);
+/* Data of field `id` for the frame about to be written by h5s_write_frame. */
+int h5s_set_field(h5s *h, int id, const float *data);
+
+/* Append one frame: particle series, plate, Gamma, phase, counters, fields. */
+int h5s_write_frame(h5s *h, const sim_frame *fr, char *err, size_t errlen);
+
+int64_t h5s_frames(const h5s *h);
+/* Bytes of data written so far (values only, for reporting). */
+uint64_t h5s_bytes(const h5s *h);
+
+/* Close; complete = 1 marks the run finished. Returns 0 or 1 with err. */
+int h5s_close(h5s *h, int complete, char *err, size_t errlen);
+
+#endif

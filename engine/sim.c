@@ -1,0 +1,936 @@
+/* sim: event-driven MD of inelastic frictional hard spheres on a shaken plate.
+ *
+ * Lazy state (DESIGN.md s.5): each grain keeps (t, r, v, w) of its last
+ * update and is advanced on demand. A free grain flies a parabola; a grain
+ * that the rest rule put on the plate ("rider") moves with it vertically,
+ * z = z_p(t) + a, and in a straight line horizontally.
+ *
+ * The calendar holds one entry per grain, its earliest predicted event.
+ * A pair entry remembers the partner's event counter; when the partner has
+ * had an event since, the entry is stale and the grain is predicted anew
+ * when it comes up. When predicting grain i finds a pair time with j earlier
+ * than j's own entry, j's entry is replaced too, so the earliest event of the
+ * whole system is always at the top. */
+#include "sim.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "calendar.h"
+#include "collide.h"
+#include "drive.h"
+#include "grid.h"
+#include "predict.h"
+#include "rng.h"
+
+const char *const sim_counter_names[SIM_NCOUNTERS] = {
+    "events", "pair", "plate", "wall", "cell", "rest", "takeoff", "tc_elastic", "stale", "root_iters"};
+
+void sim_counters_array(const sim_counters *c, uint64_t out[SIM_NCOUNTERS])
+{
+    const uint64_t v[SIM_NCOUNTERS] = {c->events, c->pair,    c->plate,      c->wall,  c->cell,
+                                       c->rest,   c->takeoff, c->tc_elastic, c->stale, c->root_iters};
+    memcpy(out, v, sizeof v);
+}
+
+enum { EV_NONE = 0, EV_PAIR, EV_PLATE, EV_WALL, EV_CELL, EV_TAKEOFF };
+enum { ST_FREE = 0, ST_RIDE = 1 };
+
+#define A_RAD COL_RADIUS
+#define SIGMA 1.0
+
+typedef struct grain {
+    double t;         /* time of the stored state */
+    double r[3], v[3], w[3];
+    double tcol;      /* time of the last collision (TC model) */
+    double toff;      /* rider: time it leaves the plate */
+    uint32_t count;   /* events of this grain; invalidates partners' entries */
+    int state;
+} grain;
+
+typedef struct event {
+    int type;
+    int partner;
+    uint32_t pcount;
+    int dim, dir;     /* cell crossing: dimension and direction */
+} event;
+
+struct sim {
+    scene sc;
+    drive *dr;
+    grid *gr;
+    cal *cal;
+    size_t n;
+    grain *p;
+    event *ev;
+    double now;
+    double g;              /* gravity: 1, or 0 in hard-sphere mode */
+    int has_plate, cylinder;
+    double Rc;             /* cylinder: largest centre radius D/2 - a */
+    double L[3];           /* periodic lengths (0 where not periodic) */
+    double M_ride;         /* |f''| bound for gaps that involve the plate: g (1 + Gamma_max) */
+    pred_root_opts ropt;
+    sim_counters cnt;
+    float *fpos, *fvel, *fang;
+    int64_t frame_index;
+};
+
+/* ---------- lazy state ---------- */
+
+static inline void pos_at(const sim *s, const grain *q, double t, double r[3], double v[3])
+{
+    double dt = t - q->t;
+    r[0] = q->r[0] + q->v[0] * dt;
+    r[1] = q->r[1] + q->v[1] * dt;
+    v[0] = q->v[0];
+    v[1] = q->v[1];
+    if (q->state == ST_RIDE) {
+        r[2] = drive_z(s->dr, t) + A_RAD;
+        v[2] = drive_v(s->dr, t);
+    } else {
+        r[2] = q->r[2] + q->v[2] * dt - 0.5 * s->g * dt * dt;
+        v[2] = q->v[2] - s->g * dt;
+    }
+}
+
+static inline void sync(sim *s, int i)
+{
+    grain *q = &s->p[i];
+    if (q->t == s->now)
+        return;
+    double r[3], v[3];
+    pos_at(s, q, s->now, r, v);
+    memcpy(q->r, r, sizeof r);
+    memcpy(q->v, v, sizeof v);
+    q->t = s->now;
+}
+
+static inline void min_image(const sim *s, double dr[3])
+{
+    for (int d = 0; d < 3; d++)
+        if (s->L[d] > 0.0)
+            dr[d] -= s->L[d] * nearbyint(dr[d] / s->L[d]);
+}
+
+/* ---------- gap functions for the first-root search ---------- */
+
+typedef struct gapctx {
+    const sim *s;
+    const grain *a, *b;   /* pair: a - b; plate: a only */
+    double zb;            /* rider cell bound */
+    int dir;
+} gapctx;
+
+static void gap_plate(void *c, double t, double *f, double *fp)
+{
+    const gapctx *x = c;
+    double r[3], v[3];
+    pos_at(x->s, x->a, t, r, v);
+    *f = r[2] - A_RAD - drive_z(x->s->dr, t);
+    *fp = v[2] - drive_v(x->s->dr, t);
+}
+
+static void gap_pair(void *c, double t, double *f, double *fp)
+{
+    const gapctx *x = c;
+    double ra[3], va[3], rb[3], vb[3];
+    pos_at(x->s, x->a, t, ra, va);
+    pos_at(x->s, x->b, t, rb, vb);
+    double dr[3] = {ra[0] - rb[0], ra[1] - rb[1], ra[2] - rb[2]};
+    min_image(x->s, dr);
+    double dv[3] = {va[0] - vb[0], va[1] - vb[1], va[2] - vb[2]};
+    double d = sqrt(dr[0] * dr[0] + dr[1] * dr[1] + dr[2] * dr[2]);
+    *f = d - SIGMA;
+    *fp = (dr[0] * dv[0] + dr[1] * dv[1] + dr[2] * dv[2]) / d;
+}
+
+/* Rider crossing a horizontal cell face zb: dir +1 up, -1 down. */
+static void gap_rider_z(void *c, double t, double *f, double *fp)
+{
+    const gapctx *x = c;
+    double z = drive_z(x->s->dr, t) + A_RAD, v = drive_v(x->s->dr, t);
+    *f = x->dir > 0 ? x->zb - z : z - x->zb;
+    *fp = x->dir > 0 ? -v : v;
+}
+
+static double kink_drive(void *c, double t)
+{
+    const gapctx *x = c;
+    return drive_next_change(x->s->dr, t);
+}
+
+/* ---------- prediction ---------- */
+
+static double predict_cell(sim *s, int i, event *e)
+{
+    const grain *q = &s->p[i];
+    const grid *g = s->gr;
+    int c[3];
+    grid_coords(g, g->cell[i], c);
+    double best = HUGE_VAL;
+    for (int d = 0; d < 3; d++) {
+        if (g->nc[d] == 1)
+            continue;
+        double lo, hi, t = HUGE_VAL;
+        int dir = 0;
+        grid_bounds(g, c[d], d, &lo, &hi);
+        if (d < 2 || (q->state == ST_FREE && s->g == 0.0)) {
+            if (q->v[d] > 0.0 && isfinite(hi)) {
+                t = fmax(0.0, (hi - q->r[d]) / q->v[d]);
+                dir = 1;
+            } else if (q->v[d] < 0.0 && isfinite(lo)) {
+                t = fmax(0.0, (lo - q->r[d]) / q->v[d]);
+                dir = -1;
+            }
+        } else if (q->state == ST_FREE) {
+            double tu = isfinite(hi) ? pred_parabola_cross(q->r[2], q->v[2], s->g, hi, +1) : HUGE_VAL;
+            double td = isfinite(lo) ? pred_parabola_cross(q->r[2], q->v[2], s->g, lo, -1) : HUGE_VAL;
+            t = tu <= td ? tu : td;
+            dir = tu <= td ? 1 : -1;
+        } else {
+            /* Rider: z = z_p + a oscillates within [zmin + a, -zmin + a]. */
+            double zlo = drive_zmin(s->dr) + A_RAD, zhi = -drive_zmin(s->dr) + A_RAD;
+            gapctx x = {.s = s, .a = q};
+            pred_root_opts o = s->ropt;
+            o.M = drive_amax(s->dr);
+            o.tol = 0.0;
+            double horizon = fmin(q->toff, s->now + 2.0 * drive_period(s->dr));
+            if (isfinite(hi) && zhi >= hi) {
+                x.zb = hi;
+                x.dir = 1;
+                double tu = pred_first_root(gap_rider_z, kink_drive, &x, s->now, horizon, &o,
+                                            &s->cnt.root_iters);
+                if (tu < t) {
+                    t = tu - s->now;
+                    dir = 1;
+                }
+            }
+            if (isfinite(lo) && zlo <= lo) {
+                x.zb = lo;
+                x.dir = -1;
+                double td = pred_first_root(gap_rider_z, kink_drive, &x, s->now, horizon, &o,
+                                            &s->cnt.root_iters);
+                if (td - s->now < t) {
+                    t = td - s->now;
+                    dir = -1;
+                }
+            }
+        }
+        if (t < best) {
+            best = t;
+            e->type = EV_CELL;
+            e->dim = d;
+            e->dir = dir;
+        }
+    }
+    return s->now + best;
+}
+
+/* Plate contact of a free grain, searched up to `horizon`. */
+static double predict_plate(sim *s, int i, double horizon)
+{
+    const grain *q = &s->p[i];
+    gapctx x = {.s = s, .a = q};
+    double t0 = s->now, f, fp;
+    gap_plate(&x, t0, &f, &fp);
+    /* While the plate accelerates down faster than gravity, f'' >= 0: a grain
+     * at contact that is not approaching cannot touch before the window ends
+     * (this is the grain that just took off). */
+    if (fp >= 0.0 && drive_a(s->dr, t0) <= -s->g)
+        t0 = drive_window_end(s->dr, t0);
+    if (t0 > horizon)
+        return HUGE_VAL;
+    pred_root_opts o = s->ropt;
+    o.M = s->M_ride;
+    return pred_first_root(gap_plate, kink_drive, &x, t0, horizon, &o, &s->cnt.root_iters);
+}
+
+static double predict_wall(const sim *s, const grain *q)
+{
+    return s->now + pred_circle_exit(q->r[0], q->r[1], q->v[0], q->v[1], s->Rc);
+}
+
+/* Time at which grains i (synced) and j meet, or HUGE_VAL; searched up to
+ * `horizon` when a rider is involved. */
+static double predict_pair(sim *s, int i, int j, double horizon)
+{
+    const grain *a = &s->p[i], *b = &s->p[j];
+    double rb[3], vb[3];
+    pos_at(s, b, s->now, rb, vb);
+    double dr[3] = {a->r[0] - rb[0], a->r[1] - rb[1], a->r[2] - rb[2]};
+    min_image(s, dr);
+    if (a->state == b->state) {
+        /* Both free (same gravity) or both riding (same z): straight relative motion. */
+        double dv[3] = {a->v[0] - vb[0], a->v[1] - vb[1], a->v[2] - vb[2]};
+        if (a->state == ST_RIDE)
+            dv[2] = 0.0;
+        return s->now + pred_pair(dr, dv, SIGMA);
+    }
+    /* One rider: cheap reject if the gap cannot close before the horizon,
+     * |d'| <= |dv| + M dt. */
+    double dv[3] = {a->v[0] - vb[0], a->v[1] - vb[1], a->v[2] - vb[2]};
+    double gap = sqrt(dr[0] * dr[0] + dr[1] * dr[1] + dr[2] * dr[2]) - SIGMA;
+    double T = horizon - s->now;
+    if (!isfinite(T))
+        T = drive_period(s->dr); /* re-checked at the next event of either grain */
+    double vmax = sqrt(dv[0] * dv[0] + dv[1] * dv[1] + dv[2] * dv[2]);
+    if (gap > vmax * T + 0.5 * s->M_ride * T * T)
+        return HUGE_VAL;
+    gapctx x = {.s = s, .a = a, .b = b};
+    pred_root_opts o = s->ropt;
+    o.M = s->M_ride;
+    return pred_first_root(gap_pair, kink_drive, &x, s->now, s->now + T, &o, &s->cnt.root_iters);
+}
+
+/* Predict grain i's next event (i synced to now) and schedule it. */
+static void predict(sim *s, int i)
+{
+    grain *q = &s->p[i];
+    event e = {EV_NONE, -1, 0, 0, 0};
+    double best = predict_cell(s, i, &e);
+    if (s->cylinder) {
+        double t = predict_wall(s, q);
+        if (t < best) {
+            best = t;
+            e.type = EV_WALL;
+        }
+    }
+    if (q->state == ST_RIDE) {
+        if (q->toff < best) {
+            best = q->toff;
+            e.type = EV_TAKEOFF;
+        }
+        /* Searches that involve a rider look at most two periods ahead (its
+         * gap functions are not polynomials); look again then. */
+        double recheck = s->now + 2.0 * drive_period(s->dr);
+        if (recheck < best) {
+            best = recheck;
+            e.type = EV_NONE;
+        }
+    }
+    grid_nb nb[27];
+    int nn = grid_neighbours(s->gr, s->gr->cell[i], nb);
+    for (int k = 0; k < nn; k++) {
+        for (int j = s->gr->head[nb[k].cell]; j >= 0; j = s->gr->next[j]) {
+            if (j == i)
+                continue;
+            double horizon = fmax(best, cal_time(s->cal, j));
+            double t = predict_pair(s, i, j, horizon);
+            if (t < best) {
+                best = t;
+                e.type = EV_PAIR;
+                e.partner = j;
+                e.pcount = s->p[j].count;
+            }
+            if (t < cal_time(s->cal, j)) {
+                s->ev[j] = (event){EV_PAIR, i, q->count, 0, 0};
+                cal_set(s->cal, j, t);
+            }
+        }
+    }
+    if (s->has_plate && q->state == ST_FREE) {
+        double t = predict_plate(s, i, best);
+        if (t < best) {
+            best = t;
+            e.type = EV_PLATE;
+        }
+    }
+    s->ev[i] = e;
+    cal_set(s->cal, i, best);
+}
+
+/* ---------- event execution ---------- */
+
+/* TC model (Luding & McNamara 1998): a grain-grain collision is elastic and
+ * smooth when either partner had a grain-grain collision less than tc ago.
+ * The plate and the side wall are left out: there the rest rule acts, and an
+ * elastic bounce off the plate would feed chatter rather than stop it. */
+static int tc_elastic(const sim *s, const grain *a, const grain *b)
+{
+    if (s->sc.tc <= 0.0)
+        return 0;
+    return s->now - a->tcol < s->sc.tc || s->now - b->tcol < s->sc.tc;
+}
+
+static void touch(sim *s, grain *q, int grain_grain)
+{
+    q->count++;
+    if (grain_grain)
+        q->tcol = s->now;
+}
+
+static void do_pair(sim *s, int i, int j)
+{
+    grain *a = &s->p[i], *b = &s->p[j];
+    sync(s, i);
+    sync(s, j);
+    /* A collision ends riding: the grain flies with its new velocity. */
+    a->state = ST_FREE;
+    b->state = ST_FREE;
+    double n[3] = {a->r[0] - b->r[0], a->r[1] - b->r[1], a->r[2] - b->r[2]};
+    min_image(s, n);
+    double d = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    for (int k = 0; k < 3; k++)
+        n[k] /= d;
+    int el = tc_elastic(s, a, b);
+    if (col_pair(&s->sc.grain, n, a->v, a->w, b->v, b->w, el, NULL) == 0) {
+        s->cnt.pair++;
+        s->cnt.tc_elastic += (uint64_t)el;
+        touch(s, a, 1);
+        touch(s, b, 1);
+    } else {
+        /* Not approaching after all (rounding): the prediction is spent. */
+        a->count++;
+        b->count++;
+    }
+    predict(s, i);
+    predict(s, j);
+}
+
+static void start_riding(sim *s, grain *q)
+{
+    q->state = ST_RIDE;
+    q->r[2] = drive_z(s->dr, s->now) + A_RAD;
+    q->v[2] = drive_v(s->dr, s->now);
+    q->toff = drive_takeoff(s->dr, s->now);
+    s->cnt.rest++;
+}
+
+static void do_plate(sim *s, int i)
+{
+    grain *q = &s->p[i];
+    sync(s, i);
+    double vp = drive_v(s->dr, s->now), ap = drive_a(s->dr, s->now);
+    double u = vp - q->v[2]; /* approach speed */
+    double n[3] = {0, 0, 1}, vw[3] = {0, 0, vp};
+    int hit = col_wall(&s->sc.plate, n, vw, q->v, q->w, 0, NULL) == 0;
+    if (hit) {
+        s->cnt.plate++;
+        touch(s, q, 0);
+    } else {
+        q->count++;
+    }
+    /* Rest rule (DESIGN.md s.4): a slow grain rides the plate while the
+     * plate's acceleration stays above -g. A grain met at zero approach speed
+     * while the plate pushes up rides too, whatever rest_speed. */
+    if (ap > -s->g && ((hit && u < s->sc.rest_speed) || !hit))
+        start_riding(s, q);
+    predict(s, i);
+}
+
+static void do_wall(sim *s, int i)
+{
+    grain *q = &s->p[i];
+    sync(s, i);
+    double rh = sqrt(q->r[0] * q->r[0] + q->r[1] * q->r[1]);
+    double n[3] = {-q->r[0] / rh, -q->r[1] / rh, 0.0};
+    double vw[3] = {0, 0, s->has_plate ? drive_v(s->dr, s->now) : 0.0};
+    int was_rider = q->state == ST_RIDE;
+    if (col_wall(&s->sc.wall, n, vw, q->v, q->w, 0, NULL) == 0) {
+        s->cnt.wall++;
+        touch(s, q, 0);
+        if (was_rider) /* friction with the wall may lift it off the plate */
+            q->state = ST_FREE;
+    } else {
+        q->count++;
+    }
+    predict(s, i);
+}
+
+static void do_cell(sim *s, int i, const event *e)
+{
+    grain *q = &s->p[i];
+    sync(s, i);
+    grid *g = s->gr;
+    int c[3];
+    grid_coords(g, g->cell[i], c);
+    int d = e->dim;
+    c[d] += e->dir;
+    if (g->periodic[d]) {
+        if (c[d] < 0) {
+            c[d] += g->nc[d];
+            q->r[d] += g->len[d];
+        } else if (c[d] >= g->nc[d]) {
+            c[d] -= g->nc[d];
+            q->r[d] -= g->len[d];
+        }
+    } else if (c[d] < 0 || c[d] >= g->nc[d]) {
+        c[d] -= e->dir; /* cannot happen: open ends reach to infinity */
+    }
+    grid_remove(g, i);
+    grid_insert(g, i, grid_index(g, c));
+    s->cnt.cell++;
+    predict(s, i);
+}
+
+static void do_takeoff(sim *s, int i)
+{
+    grain *q = &s->p[i];
+    sync(s, i);
+    q->state = ST_FREE; /* leaves with the plate's velocity: v_z already = v_p */
+    q->count++;
+    s->cnt.takeoff++;
+    predict(s, i);
+}
+
+/* Execute the earliest event if it is before t_stop. Returns 1 if one ran. */
+static int step(sim *s, double t_stop)
+{
+    int i = cal_top(s->cal);
+    double t = cal_time(s->cal, i);
+    if (!(t <= t_stop))
+        return 0;
+    s->now = t;
+    event e = s->ev[i];
+    if (e.type == EV_PAIR && s->p[e.partner].count != e.pcount) {
+        s->cnt.stale++;
+        sync(s, i);
+        predict(s, i);
+        return 1;
+    }
+    s->cnt.events++;
+    switch (e.type) {
+    case EV_PAIR: do_pair(s, i, e.partner); break;
+    case EV_PLATE: do_plate(s, i); break;
+    case EV_WALL: do_wall(s, i); break;
+    case EV_CELL: do_cell(s, i, &e); break;
+    case EV_TAKEOFF: do_takeoff(s, i); break;
+    default: sync(s, i); predict(s, i); break;
+    }
+    return 1;
+}
+
+/* ---------- set-up ---------- */
+
+static int place_layer(sim *s, rng *rg, char *err, size_t errlen)
+{
+    const scene *sc = &s->sc;
+    double sp = 1.1; /* lattice spacing: no two grains touch */
+    double z0 = A_RAD + 0.05; /* the plate is at z = 0 when the run starts */
+    double x0, y0, wx, wy;
+    int two_d = sc->dimension == 2;
+    if (s->cylinder) {
+        x0 = y0 = -(s->Rc);
+        wx = wy = 2 * s->Rc;
+    } else {
+        x0 = 0.0;
+        y0 = 0.0;
+        wx = sc->lx;
+        wy = two_d ? 0.0 : sc->ly;
+    }
+    int nx = (int)floor(wx / sp), ny = two_d ? 1 : (int)floor(wy / sp);
+    if (nx < 1 || ny < 1) {
+        snprintf(err, errlen, "%s: the box is too small to hold a grain", sc->path);
+        return 1;
+    }
+    double dx = wx / nx, dy = two_d ? 0.0 : wy / ny;
+    size_t k = 0;
+    for (int layer = 0; k < s->n; layer++) {
+        size_t before = k;
+        for (int iy = 0; iy < ny && k < s->n; iy++)
+            for (int ix = 0; ix < nx && k < s->n; ix++) {
+                double x = x0 + (ix + 0.5) * dx, y = two_d ? 0.0 : y0 + (iy + 0.5) * dy;
+                if (s->cylinder) {
+                    x = x0 + (ix + 0.5) * dx;
+                    y = y0 + (iy + 0.5) * dy;
+                    if (x * x + y * y > (s->Rc - 0.05) * (s->Rc - 0.05))
+                        continue;
+                }
+                grain *q = &s->p[k++];
+                q->r[0] = x;
+                q->r[1] = y;
+                q->r[2] = z0 + layer * sp;
+            }
+        if (k == before) {
+            snprintf(err, errlen, "%s: no lattice site fits in the container", sc->path);
+            return 1;
+        }
+    }
+    double amp = sc->temperature;
+    for (size_t i = 0; i < s->n; i++) {
+        grain *q = &s->p[i];
+        q->v[0] = amp * (rng_uniform(rg) - 0.5);
+        q->v[1] = two_d ? 0.0 : amp * (rng_uniform(rg) - 0.5);
+        q->v[2] = amp * (rng_uniform(rg) - 0.5);
+    }
+    return 0;
+}
+
+static int place_fcc(sim *s, rng *rg, char *err, size_t errlen)
+{
+    double L = s->L[0];
+    int k = (int)ceil(cbrt((double)s->n / 4.0) - 1e-9);
+    double b = L / k;
+    if (b / sqrt(2.0) <= SIGMA * 1.0000001) {
+        snprintf(err, errlen, "%s: [layer] packing = %g: too dense for an fcc start", s->sc.path,
+                 s->sc.packing);
+        return 1;
+    }
+    static const double basis[4][3] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
+    size_t m = 0;
+    for (int iz = 0; iz < k && m < s->n; iz++)
+        for (int iy = 0; iy < k && m < s->n; iy++)
+            for (int ix = 0; ix < k && m < s->n; ix++)
+                for (int q = 0; q < 4 && m < s->n; q++) {
+                    grain *g = &s->p[m++];
+                    g->r[0] = (ix + basis[q][0] + 0.25) * b;
+                    g->r[1] = (iy + basis[q][1] + 0.25) * b;
+                    g->r[2] = (iz + basis[q][2] + 0.25) * b;
+                }
+    double mean[3] = {0, 0, 0};
+    for (size_t i = 0; i < s->n; i++)
+        for (int d = 0; d < 3; d++) {
+            s->p[i].v[d] = rng_normal(rg);
+            mean[d] += s->p[i].v[d] / (double)s->n;
+        }
+    double v2 = 0;
+    for (size_t i = 0; i < s->n; i++)
+        for (int d = 0; d < 3; d++) {
+            s->p[i].v[d] -= mean[d];
+            v2 += s->p[i].v[d] * s->p[i].v[d];
+        }
+    double scale = sqrt(3.0 * s->sc.temperature * (double)s->n / v2);
+    for (size_t i = 0; i < s->n; i++)
+        for (int d = 0; d < 3; d++)
+            s->p[i].v[d] *= scale;
+    return 0;
+}
+
+static void rebuild(sim *s)
+{
+    for (size_t c = 0; c < s->gr->ncells; c++)
+        s->gr->head[c] = -1;
+    for (size_t i = 0; i < s->n; i++) {
+        int c[3];
+        grid_locate(s->gr, s->p[i].r, c);
+        grid_insert(s->gr, (int)i, grid_index(s->gr, c));
+        cal_set(s->cal, (int)i, HUGE_VAL);
+    }
+    for (size_t i = 0; i < s->n; i++)
+        predict(s, (int)i);
+}
+
+sim *sim_create(const scene *sc, char *err, size_t errlen)
+{
+    sim *s = calloc(1, sizeof *s);
+    if (!s) {
+        snprintf(err, errlen, "out of memory");
+        return NULL;
+    }
+    s->sc = *sc;
+    s->n = (size_t)scene_particle_count(sc);
+    s->dr = drive_create(sc, err, errlen);
+    if (!s->dr)
+        goto fail;
+    int hs = sc->geometry == SCENE_HARDSPHERE;
+    s->g = hs ? 0.0 : 1.0;
+    s->has_plate = !hs;
+    s->cylinder = sc->geometry == SCENE_CYLINDER;
+    s->M_ride = s->g + drive_amax(s->dr);
+    s->ropt = (pred_root_opts){.M = s->M_ride, .tol = sc->root_tol, .max_iter = 100000};
+    double lo[3], len[3];
+    int per[3] = {0, 0, 0}, act[3] = {1, sc->dimension == 3, 1};
+    if (hs) {
+        double Lc = cbrt((double)s->n * M_PI / 6.0 / sc->packing);
+        for (int d = 0; d < 3; d++) {
+            lo[d] = 0.0;
+            len[d] = Lc;
+            per[d] = 1;
+            s->L[d] = Lc;
+        }
+    } else {
+        double zlo = drive_zmin(s->dr);
+        lo[2] = zlo;
+        len[2] = -2.0 * zlo + 3.0 * sc->depth + 10.0;
+        if (s->cylinder) {
+            s->Rc = 0.5 * sc->diameter - A_RAD;
+            lo[0] = lo[1] = -0.5 * sc->diameter;
+            len[0] = len[1] = sc->diameter;
+        } else {
+            lo[0] = lo[1] = 0.0;
+            len[0] = sc->lx;
+            len[1] = sc->dimension == 3 ? sc->ly : 1.0;
+            per[0] = 1;
+            per[1] = sc->dimension == 3;
+            s->L[0] = sc->lx;
+            s->L[1] = sc->dimension == 3 ? sc->ly : 0.0;
+        }
+    }
+    /* Cells a hair wider than a diameter: rounding cannot hide a contact. */
+    s->gr = grid_create(s->n, lo, len, per, act, SIGMA * (1.0 + 1e-9), err, errlen);
+    if (!s->gr)
+        goto fail;
+    s->cal = cal_create(s->n);
+    s->p = calloc(s->n, sizeof *s->p);
+    s->ev = calloc(s->n, sizeof *s->ev);
+    s->fpos = malloc(3 * s->n * sizeof *s->fpos);
+    s->fvel = malloc(3 * s->n * sizeof *s->fvel);
+    s->fang = malloc(3 * s->n * sizeof *s->fang);
+    if (!s->cal || !s->p || !s->ev || !s->fpos || !s->fvel || !s->fang) {
+        snprintf(err, errlen, "out of memory for %zu grains", s->n);
+        goto fail;
+    }
+    rng rg;
+    rng_seed(&rg, sc->seed);
+    if (hs ? place_fcc(s, &rg, err, errlen) : place_layer(s, &rg, err, errlen))
+        goto fail;
+    for (size_t i = 0; i < s->n; i++) {
+        s->p[i].tcol = -HUGE_VAL;
+        s->p[i].toff = HUGE_VAL;
+    }
+    rebuild(s);
+    return s;
+fail:
+    sim_destroy(s);
+    return NULL;
+}
+
+void sim_destroy(sim *s)
+{
+    if (!s)
+        return;
+    drive_destroy(s->dr);
+    grid_destroy(s->gr);
+    cal_destroy(s->cal);
+    free(s->p);
+    free(s->ev);
+    free(s->fpos);
+    free(s->fvel);
+    free(s->fang);
+    free(s);
+}
+
+int sim_set_state(sim *s, const double *pos, const double *vel, const double *angvel,
+                  char *err, size_t errlen)
+{
+    for (size_t i = 0; i < s->n; i++) {
+        grain *q = &s->p[i];
+        memcpy(q->r, pos + 3 * i, 3 * sizeof(double));
+        memcpy(q->v, vel + 3 * i, 3 * sizeof(double));
+        if (angvel)
+            memcpy(q->w, angvel + 3 * i, 3 * sizeof(double));
+        else
+            memset(q->w, 0, sizeof q->w);
+        q->t = s->now;
+        q->state = ST_FREE;
+        q->count++;
+        q->tcol = -HUGE_VAL;
+        q->toff = HUGE_VAL;
+    }
+    rebuild(s);
+    return sim_check(s, err, errlen);
+}
+
+/* ---------- the run ---------- */
+
+static double now_wall(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+typedef struct runctl {
+    sim_progress_fn prog;
+    void *puser;
+    double t_begin, t_end;
+    double last_wall;
+} runctl;
+
+static int run_until(sim *s, double t, runctl *rc, char *err, size_t errlen)
+{
+    uint64_t k = 0;
+    while (step(s, t)) {
+        k++;
+        if (s->sc.check_every > 0 && s->cnt.events % (uint64_t)s->sc.check_every == 0) {
+            if (sim_check(s, err, errlen))
+                return 1;
+        }
+        if (rc && (k & 4095) == 0) {
+            double w = now_wall();
+            if (w - rc->last_wall > 0.2) {
+                rc->last_wall = w;
+                if (rc->prog) {
+                    double done = (s->now - rc->t_begin) / (rc->t_end - rc->t_begin);
+                    rc->prog(rc->puser, done, (s->now - drive_start(s->dr)) / drive_period(s->dr),
+                             &s->cnt);
+                }
+            }
+        }
+    }
+    s->now = t;
+    return 0;
+}
+
+int sim_advance(sim *s, double t, char *err, size_t errlen)
+{
+    return run_until(s, t, NULL, err, errlen);
+}
+
+static void fill_frame(sim *s, double t, sim_frame *fr)
+{
+    for (size_t i = 0; i < s->n; i++) {
+        double r[3], v[3];
+        pos_at(s, &s->p[i], t, r, v);
+        for (int d = 0; d < 3; d++) {
+            if (s->L[d] > 0.0) {
+                r[d] -= s->L[d] * floor(r[d] / s->L[d]);
+                if (r[d] >= s->L[d])
+                    r[d] = 0.0;
+            }
+            s->fpos[3 * i + d] = (float)r[d];
+            s->fvel[3 * i + d] = (float)v[d];
+            s->fang[3 * i + d] = (float)s->p[i].w[d];
+        }
+    }
+    double T = drive_period(s->dr), t0 = drive_start(s->dr);
+    fr->index = s->frame_index;
+    fr->step = (int64_t)s->cnt.events;
+    fr->time = t - t0;
+    fr->cycle = (t - t0) / T;
+    fr->phase = drive_phase(s->dr, t);
+    fr->plate_z = drive_z(s->dr, t);
+    fr->plate_v = drive_v(s->dr, t);
+    fr->gamma = drive_gamma(s->dr, t);
+    fr->n = s->n;
+    fr->pos = s->fpos;
+    fr->vel = s->fvel;
+    fr->angvel = s->fang;
+    fr->counters = s->cnt;
+}
+
+int sim_run(sim *s, sim_frame_fn frame, void *fuser, sim_progress_fn prog, void *puser,
+            char *err, size_t errlen)
+{
+    const scene *sc = &s->sc;
+    double T = drive_period(s->dr), t0 = drive_start(s->dr), t1 = drive_end(s->dr);
+    runctl rc = {prog, puser, s->now, t1, now_wall()};
+    if (run_until(s, t0, &rc, err, errlen))
+        return 1;
+    double dtf = T / sc->frames_per_cycle;
+    for (int64_t k = 0;; k++) {
+        double tf = t0 + sc->phase * T + (double)k * dtf;
+        if (tf > t1 * (1.0 + 1e-12))
+            break;
+        if (run_until(s, tf, &rc, err, errlen))
+            return 1;
+        if (frame) {
+            sim_frame fr;
+            fill_frame(s, tf, &fr);
+            if (frame(fuser, &fr, err, errlen))
+                return 1;
+        }
+        s->frame_index++;
+    }
+    if (run_until(s, t1, &rc, err, errlen))
+        return 1;
+    if (prog)
+        prog(puser, 1.0, (s->now - t0) / T, &s->cnt);
+    return 0;
+}
+
+/* ---------- checks and read access ---------- */
+
+int sim_check(sim *s, char *err, size_t errlen)
+{
+    const double tol = 1e-9;
+    if (cal_check(s->cal)) {
+        snprintf(err, errlen, "invariant: calendar heap order broken at t = %.17g", s->now);
+        return 1;
+    }
+    for (size_t i = 0; i < s->n; i++) {
+        double r[3], v[3];
+        const grain *q = &s->p[i];
+        pos_at(s, q, s->now, r, v);
+        if (!(cal_time(s->cal, (int)i) >= s->now)) {
+            snprintf(err, errlen, "invariant: grain %zu has an event in the past (%.17g < %.17g)", i,
+                     cal_time(s->cal, (int)i), s->now);
+            return 1;
+        }
+        for (int d = 0; d < 3; d++)
+            if (!isfinite(r[d]) || !isfinite(v[d])) {
+                snprintf(err, errlen, "invariant: grain %zu has a non-finite state", i);
+                return 1;
+            }
+        if (s->has_plate && r[2] < drive_z(s->dr, s->now) + A_RAD - tol) {
+            snprintf(err, errlen, "invariant: grain %zu is %.3g below the plate at t = %.17g", i,
+                     drive_z(s->dr, s->now) + A_RAD - r[2], s->now);
+            return 1;
+        }
+        if (s->cylinder && hypot(r[0], r[1]) > s->Rc + tol) {
+            snprintf(err, errlen, "invariant: grain %zu is outside the side wall by %.3g", i,
+                     hypot(r[0], r[1]) - s->Rc);
+            return 1;
+        }
+        int c[3], cc[3];
+        grid_coords(s->gr, s->gr->cell[i], c);
+        for (int d = 0; d < 3; d++) {
+            double lo, hi;
+            grid_bounds(s->gr, c[d], d, &lo, &hi);
+            if (r[d] < lo - tol || r[d] > hi + tol) {
+                grid_locate(s->gr, r, cc);
+                snprintf(err, errlen, "invariant: grain %zu at %g is outside its cell [%g, %g] "
+                         "along axis %d", i, r[d], lo, hi, d);
+                return 1;
+            }
+        }
+        grid_nb nb[27];
+        int nn = grid_neighbours(s->gr, s->gr->cell[i], nb);
+        for (int k = 0; k < nn; k++)
+            for (int j = s->gr->head[nb[k].cell]; j >= 0; j = s->gr->next[j]) {
+                if (j <= (int)i)
+                    continue;
+                double rj[3], vj[3];
+                pos_at(s, &s->p[j], s->now, rj, vj);
+                double dr[3] = {r[0] - rj[0], r[1] - rj[1], r[2] - rj[2]};
+                min_image(s, dr);
+                double dd = sqrt(dr[0] * dr[0] + dr[1] * dr[1] + dr[2] * dr[2]);
+                if (dd < SIGMA - tol) {
+                    snprintf(err, errlen, "invariant: grains %zu and %d overlap by %.3g sigma at "
+                             "t = %.17g", i, j, SIGMA - dd, s->now);
+                    return 1;
+                }
+            }
+    }
+    return 0;
+}
+
+size_t sim_count(const sim *s) { return s->n; }
+double sim_time(const sim *s) { return s->now; }
+double sim_drive_start(const sim *s) { return drive_start(s->dr); }
+const sim_counters *sim_get_counters(const sim *s) { return &s->cnt; }
+
+void sim_state(const sim *s, double *pos, double *vel, double *angvel)
+{
+    for (size_t i = 0; i < s->n; i++) {
+        double r[3], v[3];
+        pos_at(s, &s->p[i], s->now, r, v);
+        for (int d = 0; d < 3; d++) {
+            if (pos)
+                pos[3 * i + d] = r[d];
+            if (vel)
+                vel[3 * i + d] = v[d];
+            if (angvel)
+                angvel[3 * i + d] = s->p[i].w[d];
+        }
+    }
+}
+
+void sim_energy(const sim *s, double *kin, double *rot, double *pot)
+{
+    double k = 0, w = 0, u = 0;
+    for (size_t i = 0; i < s->n; i++) {
+        double r[3], v[3];
+        pos_at(s, &s->p[i], s->now, r, v);
+        k += 0.5 * COL_MASS * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+        const double *om = s->p[i].w;
+        w += 0.5 * COL_INERTIA * (om[0] * om[0] + om[1] * om[1] + om[2] * om[2]);
+        u += COL_MASS * s->g * r[2];
+    }
+    *kin = k;
+    *rot = w;
+    *pot = u;
+}
