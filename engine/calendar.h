@@ -12,6 +12,8 @@ void cal_destroy(cal *c);
 /* Set grain i's event time and restore the heap order. */
 void cal_set(cal *c, int i, double t);
 double cal_time(const cal *c, int i);
+/* Rebuild from scratch with grain i at time t[i] (after a relabelling). */
+void cal_rebuild(cal *c, const double *t);
 /* The grain with the earliest event. */
 int cal_top(const cal *c);
 double cal_top_time(const cal *c);

@@ -7,8 +7,8 @@ double pred_pair(const double dr[3], const double dv[3], double sigma)
         return HUGE_VAL; /* separating: relative motion is a straight line */
     double A = dv[0] * dv[0] + dv[1] * dv[1] + dv[2] * dv[2];
     double c = dr[0] * dr[0] + dr[1] * dr[1] + dr[2] * dr[2] - sigma * sigma;
-    if (c <= 0.0)
-        return 0.0; /* touching (rounding) and approaching: collide now */
+    if (c <= 0.0) /* touching (rounding) and approaching: collide now */
+        return b < -PRED_VTOL * sigma ? 0.0 : HUGE_VAL;
     double disc = b * b - A * c;
     if (disc < 0.0)
         return HUGE_VAL;
@@ -28,12 +28,8 @@ double pred_first_root(pred_gap_fn fn, pred_kink_fn kink, void *ctx, double t0, 
         double f, fp;
         fn(ctx, t, &f, &fp);
         (*iters)++;
-        if (f <= o->tol) {
-            if (fp < 0.0)
-                return t;
-            if (f <= 0.0 && fp == 0.0)
-                return t; /* resting exactly at contact: let the event decide */
-        }
+        if (f <= o->tol && fp < -PRED_VTOL)
+            return t;
         double ff = f > 0.0 ? f : 0.0;
         double disc = fp * fp + 2.0 * M * ff;
         double s;

@@ -9,6 +9,12 @@
 #include <math.h>
 #include <stdint.h>
 
+/* Contacts approaching slower than this (sqrt(g sigma)) are resting, not
+ * colliding: the predictors and the collision operator then agree on the
+ * sign of the approach speed despite rounding (~1e-16), so an event that
+ * the operator refuses is never predicted again at the same instant. */
+#define PRED_VTOL 1e-12
+
 /* First t >= 0 with |dr + dv t| = sigma on approach, from the stable form
  * t = c / (-b + sqrt(b^2 - A c)), A = |dv|^2, b = dr.dv, c = |dr|^2 - sigma^2.
  * Touching-or-overlapping (c <= 0) and approaching (b < 0) pairs give 0

@@ -77,9 +77,12 @@ static const keydef KEYS[] = {
     {"material", "wall_beta0", K_REAL, OFF(wall.beta0), -1, 1, 0, "grain", NULL,
      "side wall beta0 (default: beta0)"},
 
-    {"numerics", "rest_speed", K_REAL, OFF(rest_speed), 0, 1, 0, "0.01", NULL,
+    {"numerics", "rest_speed", K_REAL, OFF(rest_speed), 0, 1, 0, "0.05", NULL,
      "rest rule: a grain hitting the plate slower than this rides it until the plate's "
      "acceleration falls below -g; 0 = off"},
+    {"numerics", "rest_stack", K_INT, OFF(rest_stack), 0, 1, 0, "1", NULL,
+     "1: the rest rule also holds a grain that lands slower than rest_speed on a riding grain "
+     "from above its centre: the compacted layer rides the plate until take-off"},
     {"numerics", "tc", K_REAL, OFF(tc), 0, 1, 0, "0.001", NULL,
      "TC model: a collision is elastic when a partner collided less than tc ago; 0 = off"},
     {"numerics", "root_tol", K_REAL, OFF(root_tol), 0, 1e-3, 1, "1e-10", NULL,

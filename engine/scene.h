@@ -76,6 +76,7 @@ typedef struct scene {
 
     /* [numerics] */
     double rest_speed;        /* rest rule threshold on the plate (sqrt(g sigma)) */
+    int rest_stack;           /* rest rule also for grains landing slowly on riders */
     double tc;                /* TC model time (sqrt(sigma/g)); 0 = off */
     double root_tol;          /* gap accepted as contact by the root search (sigma) */
     int64_t check_every;      /* run the invariant checker every so many events; 0 = never */

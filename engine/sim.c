@@ -40,18 +40,32 @@ enum { EV_NONE = 0, EV_PAIR, EV_PLATE, EV_WALL, EV_CELL, EV_TAKEOFF };
 enum { ST_FREE = 0, ST_RIDE = 1 };
 
 #define A_RAD COL_RADIUS
+/* Spatial reordering every so many events per grain: cheap (one pass over
+ * the arrays) against the cache misses of a scrambled layout. */
+#define REORDER_EVENTS_PER_GRAIN 4
 #define SIGMA 1.0
 
+/* What a neighbour scan reads, in one 64-byte cache line. A rider's r[2] is
+ * its height above the plate (its z is z_p(t) + r[2]) and its v[2] is
+ * unused: the plate carries it. */
 typedef struct grain {
     double t;         /* time of the stored state */
-    double r[3], v[3], w[3];
-    double tcol;      /* time of the last collision (TC model) */
-    double toff;      /* rider: time it leaves the plate */
+    double r[3], v[3];
     uint32_t count;   /* events of this grain; invalidates partners' entries */
     int state;
 } grain;
 
+/* What only the grain's own events touch. */
+typedef struct grain_cold {
+    double w[3];
+    double tcol;      /* time of the last grain-grain collision (TC model) */
+    double toff;      /* rider: time it leaves the plate */
+} grain_cold;
+
+#define COLD(s, q) (&(s)->cold[(q) - (s)->p])
+
 typedef struct event {
+    double t;         /* its time (a copy of the calendar's, read in scans) */
     int type;
     int partner;
     uint32_t pcount;
@@ -65,7 +79,11 @@ struct sim {
     cal *cal;
     size_t n;
     grain *p;
+    grain_cold *cold;
     event *ev;
+    int *id;               /* original label of the grain in each slot */
+    void *scratch;         /* reordering buffer */
+    uint64_t next_reorder; /* event count of the next spatial reordering */
     double now;
     double g;              /* gravity: 1, or 0 in hard-sphere mode */
     int has_plate, cylinder;
@@ -88,7 +106,7 @@ static inline void pos_at(const sim *s, const grain *q, double t, double r[3], d
     v[0] = q->v[0];
     v[1] = q->v[1];
     if (q->state == ST_RIDE) {
-        r[2] = drive_z(s->dr, t) + A_RAD;
+        r[2] = drive_z(s->dr, t) + q->r[2];
         v[2] = drive_v(s->dr, t);
     } else {
         r[2] = q->r[2] + q->v[2] * dt - 0.5 * s->g * dt * dt;
@@ -101,11 +119,27 @@ static inline void sync(sim *s, int i)
     grain *q = &s->p[i];
     if (q->t == s->now)
         return;
-    double r[3], v[3];
-    pos_at(s, q, s->now, r, v);
-    memcpy(q->r, r, sizeof r);
-    memcpy(q->v, v, sizeof v);
+    if (q->state == ST_RIDE) {
+        double dt = s->now - q->t;
+        q->r[0] += q->v[0] * dt;
+        q->r[1] += q->v[1] * dt;
+    } else {
+        double r[3], v[3];
+        pos_at(s, q, s->now, r, v);
+        memcpy(q->r, r, sizeof r);
+        memcpy(q->v, v, sizeof v);
+    }
     q->t = s->now;
+}
+
+/* A rider becomes a free grain at the current time (state synced). */
+static void make_free(sim *s, grain *q)
+{
+    if (q->state != ST_RIDE)
+        return;
+    q->r[2] += drive_z(s->dr, s->now);
+    q->v[2] = drive_v(s->dr, s->now);
+    q->state = ST_FREE;
 }
 
 static inline void min_image(const sim *s, double dr[3])
@@ -151,7 +185,7 @@ static void gap_pair(void *c, double t, double *f, double *fp)
 static void gap_rider_z(void *c, double t, double *f, double *fp)
 {
     const gapctx *x = c;
-    double z = drive_z(x->s->dr, t) + A_RAD, v = drive_v(x->s->dr, t);
+    double z = drive_z(x->s->dr, t) + x->a->r[2], v = drive_v(x->s->dr, t);
     *f = x->dir > 0 ? x->zb - z : z - x->zb;
     *fp = x->dir > 0 ? -v : v;
 }
@@ -192,12 +226,12 @@ static double predict_cell(sim *s, int i, event *e)
             dir = tu <= td ? 1 : -1;
         } else {
             /* Rider: z = z_p + a oscillates within [zmin + a, -zmin + a]. */
-            double zlo = drive_zmin(s->dr) + A_RAD, zhi = -drive_zmin(s->dr) + A_RAD;
+            double zlo = drive_zmin(s->dr) + q->r[2], zhi = -drive_zmin(s->dr) + q->r[2];
             gapctx x = {.s = s, .a = q};
             pred_root_opts o = s->ropt;
             o.M = drive_amax(s->dr);
             o.tol = 0.0;
-            double horizon = fmin(q->toff, s->now + 2.0 * drive_period(s->dr));
+            double horizon = fmin(COLD(s, q)->toff, s->now + 2.0 * drive_period(s->dr));
             if (isfinite(hi) && zhi >= hi) {
                 x.zb = hi;
                 x.dir = 1;
@@ -258,20 +292,16 @@ static double predict_wall(const sim *s, const grain *q)
 static double predict_pair(sim *s, int i, int j, double horizon)
 {
     const grain *a = &s->p[i], *b = &s->p[j];
-    double rb[3], vb[3];
+    double ra[3], va[3], rb[3], vb[3];
+    pos_at(s, a, s->now, ra, va);
     pos_at(s, b, s->now, rb, vb);
-    double dr[3] = {a->r[0] - rb[0], a->r[1] - rb[1], a->r[2] - rb[2]};
+    double dr[3] = {ra[0] - rb[0], ra[1] - rb[1], ra[2] - rb[2]};
     min_image(s, dr);
-    if (a->state == b->state) {
-        /* Both free (same gravity) or both riding (same z): straight relative motion. */
-        double dv[3] = {a->v[0] - vb[0], a->v[1] - vb[1], a->v[2] - vb[2]};
-        if (a->state == ST_RIDE)
-            dv[2] = 0.0;
+    double dv[3] = {va[0] - vb[0], va[1] - vb[1], va[2] - vb[2]};
+    if (a->state == b->state) /* both free (same gravity) or both riding */
         return s->now + pred_pair(dr, dv, SIGMA);
-    }
     /* One rider: cheap reject if the gap cannot close before the horizon,
      * |d'| <= |dv| + M dt. */
-    double dv[3] = {a->v[0] - vb[0], a->v[1] - vb[1], a->v[2] - vb[2]};
     double gap = sqrt(dr[0] * dr[0] + dr[1] * dr[1] + dr[2] * dr[2]) - SIGMA;
     double T = horizon - s->now;
     if (!isfinite(T))
@@ -285,29 +315,64 @@ static double predict_pair(sim *s, int i, int j, double horizon)
     return pred_first_root(gap_pair, kink_drive, &x, s->now, s->now + T, &o, &s->cnt.root_iters);
 }
 
+static inline void schedule(sim *s, int i, const event *e)
+{
+    s->ev[i] = *e;
+    cal_set(s->cal, i, e->t);
+}
+
+/* Pair time of two free grains (or two riders): the quadratic of
+ * pred_pair() written out for the scan, with the neighbour advanced to now
+ * and shifted to its periodic image. */
+static inline double scan_pair(const sim *s, const grain *a, const grain *b, const double sh[3])
+{
+    double dt = s->now - b->t;
+    double dr0 = a->r[0] - (b->r[0] + b->v[0] * dt + sh[0]);
+    double dr1 = a->r[1] - (b->r[1] + b->v[1] * dt + sh[1]);
+    double dv0 = a->v[0] - b->v[0], dv1 = a->v[1] - b->v[1], dr2, dv2;
+    if (a->state == ST_RIDE) { /* riders: heights above the plate, fixed */
+        dr2 = a->r[2] - b->r[2] - sh[2];
+        dv2 = 0.0;
+    } else {
+        dr2 = a->r[2] - (b->r[2] + b->v[2] * dt - 0.5 * s->g * dt * dt + sh[2]);
+        dv2 = a->v[2] - (b->v[2] - s->g * dt);
+    }
+    double bb = dr0 * dv0 + dr1 * dv1 + dr2 * dv2;
+    if (bb >= 0.0)
+        return HUGE_VAL;
+    double c = dr0 * dr0 + dr1 * dr1 + dr2 * dr2 - SIGMA * SIGMA;
+    if (c <= 0.0)
+        return bb < -PRED_VTOL * SIGMA ? s->now : HUGE_VAL;
+    double A = dv0 * dv0 + dv1 * dv1 + dv2 * dv2;
+    double disc = bb * bb - A * c;
+    if (disc < 0.0)
+        return HUGE_VAL;
+    return s->now + c / (-bb + sqrt(disc));
+}
+
 /* Predict grain i's next event (i synced to now) and schedule it. */
 static void predict(sim *s, int i)
 {
     grain *q = &s->p[i];
-    event e = {EV_NONE, -1, 0, 0, 0};
-    double best = predict_cell(s, i, &e);
+    event e = {HUGE_VAL, EV_NONE, -1, 0, 0, 0};
+    e.t = predict_cell(s, i, &e);
     if (s->cylinder) {
         double t = predict_wall(s, q);
-        if (t < best) {
-            best = t;
+        if (t < e.t) {
+            e.t = t;
             e.type = EV_WALL;
         }
     }
     if (q->state == ST_RIDE) {
-        if (q->toff < best) {
-            best = q->toff;
+        if (COLD(s, q)->toff < e.t) {
+            e.t = COLD(s, q)->toff;
             e.type = EV_TAKEOFF;
         }
         /* Searches that involve a rider look at most two periods ahead (its
          * gap functions are not polynomials); look again then. */
         double recheck = s->now + 2.0 * drive_period(s->dr);
-        if (recheck < best) {
-            best = recheck;
+        if (recheck < e.t) {
+            e.t = recheck;
             e.type = EV_NONE;
         }
     }
@@ -317,29 +382,32 @@ static void predict(sim *s, int i)
         for (int j = s->gr->head[nb[k].cell]; j >= 0; j = s->gr->next[j]) {
             if (j == i)
                 continue;
-            double horizon = fmax(best, cal_time(s->cal, j));
-            double t = predict_pair(s, i, j, horizon);
-            if (t < best) {
-                best = t;
+            const grain *b = &s->p[j];
+            double t;
+            if (b->state == q->state)
+                t = scan_pair(s, q, b, nb[k].shift);
+            else
+                t = predict_pair(s, i, j, fmax(e.t, s->ev[j].t));
+            if (t < e.t) {
+                e.t = t;
                 e.type = EV_PAIR;
                 e.partner = j;
-                e.pcount = s->p[j].count;
+                e.pcount = b->count;
             }
-            if (t < cal_time(s->cal, j)) {
-                s->ev[j] = (event){EV_PAIR, i, q->count, 0, 0};
-                cal_set(s->cal, j, t);
+            if (t < s->ev[j].t) {
+                event ej = {t, EV_PAIR, i, q->count, 0, 0};
+                schedule(s, j, &ej);
             }
         }
     }
     if (s->has_plate && q->state == ST_FREE) {
-        double t = predict_plate(s, i, best);
-        if (t < best) {
-            best = t;
+        double t = predict_plate(s, i, e.t);
+        if (t < e.t) {
+            e.t = t;
             e.type = EV_PLATE;
         }
     }
-    s->ev[i] = e;
-    cal_set(s->cal, i, best);
+    schedule(s, i, &e);
 }
 
 /* ---------- event execution ---------- */
@@ -352,31 +420,66 @@ static int tc_elastic(const sim *s, const grain *a, const grain *b)
 {
     if (s->sc.tc <= 0.0)
         return 0;
-    return s->now - a->tcol < s->sc.tc || s->now - b->tcol < s->sc.tc;
+    return s->now - COLD(s, a)->tcol < s->sc.tc || s->now - COLD(s, b)->tcol < s->sc.tc;
 }
 
 static void touch(sim *s, grain *q, int grain_grain)
 {
     q->count++;
     if (grain_grain)
-        q->tcol = s->now;
+        COLD(s, q)->tcol = s->now;
 }
+
+/* The grain (free, synced) rides the plate at height h above it from now
+ * until the plate's acceleration falls below -g. */
+static void start_riding(sim *s, grain *q, double h, int count)
+{
+    q->state = ST_RIDE;
+    q->r[2] = h;
+    q->v[2] = 0.0;
+    COLD(s, q)->toff = drive_takeoff(s->dr, s->now);
+    s->cnt.rest += (uint64_t)count;
+}
+
+/* Rest rule for stacks: a grain that meets a rider slowly (u < rest_speed)
+ * from above its centre rides too, at its height above the plate; a contact
+ * between riders leaves both riding. The plate must push (acceleration above
+ * -g). The vertical impulse of such a contact goes into the plate (infinite
+ * mass), as it does for a grain resting on the plate.
+ *
+ * Why any contact above the equator: a rider does not feel gravity, so a free
+ * grain sliding down its side is pressed into it by g n_z; with e(u) -> 1 it
+ * would bounce off at ever smaller speeds, ~1e12 collisions per time unit
+ * (the TC model does not bound this: the bounces stay elastic). */
+#define STACK_NZ 0.0
 
 static void do_pair(sim *s, int i, int j)
 {
     grain *a = &s->p[i], *b = &s->p[j];
     sync(s, i);
     sync(s, j);
-    /* A collision ends riding: the grain flies with its new velocity. */
-    a->state = ST_FREE;
-    b->state = ST_FREE;
+    int ride_a = a->state == ST_RIDE, ride_b = b->state == ST_RIDE;
+    double za = a->r[2], zb = b->r[2]; /* heights above the plate, for riders */
+    make_free(s, a);
+    make_free(s, b);
     double n[3] = {a->r[0] - b->r[0], a->r[1] - b->r[1], a->r[2] - b->r[2]};
     min_image(s, n);
     double d = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
     for (int k = 0; k < 3; k++)
         n[k] /= d;
     int el = tc_elastic(s, a, b);
-    if (col_pair(&s->sc.grain, n, a->v, a->w, b->v, b->w, el, NULL) == 0) {
+    int locked = ride_a && ride_b && s->sc.rest_stack;
+    if (locked) {
+        /* Two riders are held vertically by the plate: only the horizontal part
+         * of their contact can push them apart, so the operator acts along the
+         * horizontal projection of the normal (n_h = 0: they cannot approach). */
+        double h = hypot(n[0], n[1]);
+        n[0] /= h;
+        n[1] /= h;
+        n[2] = 0.0;
+    }
+    col_result res;
+    if (col_pair(&s->sc.grain, n, a->v, COLD(s, a)->w, b->v, COLD(s, b)->w, el, &res) == 0) {
         s->cnt.pair++;
         s->cnt.tc_elastic += (uint64_t)el;
         touch(s, a, 1);
@@ -385,18 +488,24 @@ static void do_pair(sim *s, int i, int j)
         /* Not approaching after all (rounding): the prediction is spent. */
         a->count++;
         b->count++;
+        res.u = 0.0;
+    }
+    if (locked) {
+        start_riding(s, a, za, 0);
+        start_riding(s, b, zb, 0);
+    } else if ((ride_a || ride_b) && s->sc.rest_stack && res.u < s->sc.rest_speed &&
+               drive_a(s->dr, s->now) > -s->g) {
+        double zp = drive_z(s->dr, s->now);
+        if (ride_b && n[2] >= STACK_NZ) {
+            start_riding(s, b, zb, 0);
+            start_riding(s, a, a->r[2] - zp, 1);
+        } else if (ride_a && n[2] < -STACK_NZ) {
+            start_riding(s, a, za, 0);
+            start_riding(s, b, b->r[2] - zp, 1);
+        }
     }
     predict(s, i);
     predict(s, j);
-}
-
-static void start_riding(sim *s, grain *q)
-{
-    q->state = ST_RIDE;
-    q->r[2] = drive_z(s->dr, s->now) + A_RAD;
-    q->v[2] = drive_v(s->dr, s->now);
-    q->toff = drive_takeoff(s->dr, s->now);
-    s->cnt.rest++;
 }
 
 static void do_plate(sim *s, int i)
@@ -406,7 +515,7 @@ static void do_plate(sim *s, int i)
     double vp = drive_v(s->dr, s->now), ap = drive_a(s->dr, s->now);
     double u = vp - q->v[2]; /* approach speed */
     double n[3] = {0, 0, 1}, vw[3] = {0, 0, vp};
-    int hit = col_wall(&s->sc.plate, n, vw, q->v, q->w, 0, NULL) == 0;
+    int hit = col_wall(&s->sc.plate, n, vw, q->v, COLD(s, q)->w, 0, NULL) == 0;
     if (hit) {
         s->cnt.plate++;
         touch(s, q, 0);
@@ -417,7 +526,7 @@ static void do_plate(sim *s, int i)
      * plate's acceleration stays above -g. A grain met at zero approach speed
      * while the plate pushes up rides too, whatever rest_speed. */
     if (ap > -s->g && ((hit && u < s->sc.rest_speed) || !hit))
-        start_riding(s, q);
+        start_riding(s, q, A_RAD, 1);
     predict(s, i);
 }
 
@@ -428,12 +537,10 @@ static void do_wall(sim *s, int i)
     double rh = sqrt(q->r[0] * q->r[0] + q->r[1] * q->r[1]);
     double n[3] = {-q->r[0] / rh, -q->r[1] / rh, 0.0};
     double vw[3] = {0, 0, s->has_plate ? drive_v(s->dr, s->now) : 0.0};
-    int was_rider = q->state == ST_RIDE;
-    if (col_wall(&s->sc.wall, n, vw, q->v, q->w, 0, NULL) == 0) {
+    make_free(s, q); /* friction with the wall may lift it off the plate */
+    if (col_wall(&s->sc.wall, n, vw, q->v, COLD(s, q)->w, 0, NULL) == 0) {
         s->cnt.wall++;
         touch(s, q, 0);
-        if (was_rider) /* friction with the wall may lift it off the plate */
-            q->state = ST_FREE;
     } else {
         q->count++;
     }
@@ -470,10 +577,56 @@ static void do_takeoff(sim *s, int i)
 {
     grain *q = &s->p[i];
     sync(s, i);
-    q->state = ST_FREE; /* leaves with the plate's velocity: v_z already = v_p */
+    make_free(s, q); /* leaves with the plate's velocity */
     q->count++;
     s->cnt.takeoff++;
     predict(s, i);
+}
+
+/* Relabel grains in cell order so that a neighbour scan walks memory that
+ * is mostly in cache. Predictions stay valid (they are relabelled, not
+ * recomputed), so this changes nothing but the tie order of equal times. */
+static size_t scratch_offset(size_t n) { return (3 * n * sizeof(int) + 63) / 64 * 64; }
+
+static void reorder(sim *s)
+{
+    size_t n = s->n;
+    grid *g = s->gr;
+    int *perm = (int *)s->scratch;           /* new slot -> old slot */
+    int *inv = perm + n;                     /* old slot -> new slot */
+    int *cellof = inv + n;
+    size_t k = 0;
+    for (size_t c = 0; c < g->ncells; c++)
+        for (int j = g->head[c]; j >= 0; j = g->next[j])
+            perm[k++] = j;
+    for (size_t m = 0; m < n; m++) {
+        inv[perm[m]] = (int)m;
+        cellof[m] = g->cell[perm[m]];
+    }
+    char *buf = (char *)s->scratch + scratch_offset(n);
+#define PERMUTE(arr, T)                                  \
+    do {                                                 \
+        T *tmp = (T *)buf;                               \
+        for (size_t m = 0; m < n; m++)                   \
+            tmp[m] = (arr)[perm[m]];                     \
+        memcpy((arr), tmp, n * sizeof(T));               \
+    } while (0)
+    PERMUTE(s->p, grain);
+    PERMUTE(s->cold, grain_cold);
+    PERMUTE(s->ev, event);
+    PERMUTE(s->id, int);
+#undef PERMUTE
+    double *times = (double *)buf;
+    for (size_t m = 0; m < n; m++) {
+        if (s->ev[m].partner >= 0)
+            s->ev[m].partner = inv[s->ev[m].partner];
+        times[m] = s->ev[m].t;
+    }
+    for (size_t c = 0; c < g->ncells; c++)
+        g->head[c] = -1;
+    for (size_t m = n; m-- > 0;)
+        grid_insert(g, (int)m, cellof[m]);
+    cal_rebuild(s->cal, times);
 }
 
 /* Execute the earliest event if it is before t_stop. Returns 1 if one ran. */
@@ -492,6 +645,12 @@ static int step(sim *s, double t_stop)
         return 1;
     }
     s->cnt.events++;
+    if (s->cnt.events >= s->next_reorder) {
+        reorder(s);
+        s->next_reorder = s->cnt.events + REORDER_EVENTS_PER_GRAIN * (uint64_t)s->n;
+        i = cal_top(s->cal);
+        e = s->ev[i];
+    }
     switch (e.type) {
     case EV_PAIR: do_pair(s, i, e.partner); break;
     case EV_PLATE: do_plate(s, i); break;
@@ -607,6 +766,7 @@ static void rebuild(sim *s)
         int c[3];
         grid_locate(s->gr, s->p[i].r, c);
         grid_insert(s->gr, (int)i, grid_index(s->gr, c));
+        s->ev[i] = (event){HUGE_VAL, EV_NONE, -1, 0, 0, 0};
         cal_set(s->cal, (int)i, HUGE_VAL);
     }
     for (size_t i = 0; i < s->n; i++)
@@ -664,12 +824,17 @@ sim *sim_create(const scene *sc, char *err, size_t errlen)
     if (!s->gr)
         goto fail;
     s->cal = cal_create(s->n);
-    s->p = calloc(s->n, sizeof *s->p);
+    s->p = aligned_alloc(64, ((s->n * sizeof *s->p + 63) / 64) * 64);
+    s->cold = calloc(s->n, sizeof *s->cold);
+    s->id = malloc(s->n * sizeof *s->id);
+    s->scratch = malloc(scratch_offset(s->n) + s->n * sizeof(grain));
+    if (s->p)
+        memset(s->p, 0, s->n * sizeof *s->p);
     s->ev = calloc(s->n, sizeof *s->ev);
     s->fpos = malloc(3 * s->n * sizeof *s->fpos);
     s->fvel = malloc(3 * s->n * sizeof *s->fvel);
     s->fang = malloc(3 * s->n * sizeof *s->fang);
-    if (!s->cal || !s->p || !s->ev || !s->fpos || !s->fvel || !s->fang) {
+    if (!s->cal || !s->p || !s->cold || !s->id || !s->scratch || !s->ev || !s->fpos || !s->fvel || !s->fang) {
         snprintf(err, errlen, "out of memory for %zu grains", s->n);
         goto fail;
     }
@@ -678,10 +843,12 @@ sim *sim_create(const scene *sc, char *err, size_t errlen)
     if (hs ? place_fcc(s, &rg, err, errlen) : place_layer(s, &rg, err, errlen))
         goto fail;
     for (size_t i = 0; i < s->n; i++) {
-        s->p[i].tcol = -HUGE_VAL;
-        s->p[i].toff = HUGE_VAL;
+        s->cold[i].tcol = -HUGE_VAL;
+        s->cold[i].toff = HUGE_VAL;
+        s->id[i] = (int)i;
     }
     rebuild(s);
+    s->next_reorder = REORDER_EVENTS_PER_GRAIN * (uint64_t)s->n;
     return s;
 fail:
     sim_destroy(s);
@@ -696,6 +863,9 @@ void sim_destroy(sim *s)
     grid_destroy(s->gr);
     cal_destroy(s->cal);
     free(s->p);
+    free(s->cold);
+    free(s->id);
+    free(s->scratch);
     free(s->ev);
     free(s->fpos);
     free(s->fvel);
@@ -708,17 +878,18 @@ int sim_set_state(sim *s, const double *pos, const double *vel, const double *an
 {
     for (size_t i = 0; i < s->n; i++) {
         grain *q = &s->p[i];
-        memcpy(q->r, pos + 3 * i, 3 * sizeof(double));
-        memcpy(q->v, vel + 3 * i, 3 * sizeof(double));
+        size_t o = 3 * (size_t)s->id[i];
+        memcpy(q->r, pos + o, 3 * sizeof(double));
+        memcpy(q->v, vel + o, 3 * sizeof(double));
         if (angvel)
-            memcpy(q->w, angvel + 3 * i, 3 * sizeof(double));
+            memcpy(COLD(s, q)->w, angvel + o, 3 * sizeof(double));
         else
-            memset(q->w, 0, sizeof q->w);
+            memset(COLD(s, q)->w, 0, sizeof COLD(s, q)->w);
         q->t = s->now;
         q->state = ST_FREE;
         q->count++;
-        q->tcol = -HUGE_VAL;
-        q->toff = HUGE_VAL;
+        COLD(s, q)->tcol = -HUGE_VAL;
+        COLD(s, q)->toff = HUGE_VAL;
     }
     rebuild(s);
     return sim_check(s, err, errlen);
@@ -740,11 +911,29 @@ typedef struct runctl {
     double last_wall;
 } runctl;
 
+/* A run whose clock stops (a cycle of events at one instant, or a Zeno
+ * sequence the rules do not catch) is stopped with a message instead of
+ * hanging: 1e6 events within 1e-9 time units means no progress. */
+#define STALL_EVENTS 1000000
+#define STALL_TIME 1e-9
+
 static int run_until(sim *s, double t, runctl *rc, char *err, size_t errlen)
 {
     uint64_t k = 0;
+    double t_mark = s->now;
+    uint64_t k_mark = 0;
     while (step(s, t)) {
         k++;
+        if (k - k_mark >= STALL_EVENTS) {
+            if (s->now - t_mark < STALL_TIME) {
+                snprintf(err, errlen, "the event loop stalled at t = %.17g (%d events in %.3g time "
+                         "units); raise [numerics] rest_speed or tc", s->now, STALL_EVENTS,
+                         s->now - t_mark);
+                return 1;
+            }
+            t_mark = s->now;
+            k_mark = k;
+        }
         if (s->sc.check_every > 0 && s->cnt.events % (uint64_t)s->sc.check_every == 0) {
             if (sim_check(s, err, errlen))
                 return 1;
@@ -775,15 +964,16 @@ static void fill_frame(sim *s, double t, sim_frame *fr)
     for (size_t i = 0; i < s->n; i++) {
         double r[3], v[3];
         pos_at(s, &s->p[i], t, r, v);
+        size_t o = 3 * (size_t)s->id[i]; /* frames keep the original labels */
         for (int d = 0; d < 3; d++) {
             if (s->L[d] > 0.0) {
                 r[d] -= s->L[d] * floor(r[d] / s->L[d]);
                 if (r[d] >= s->L[d])
                     r[d] = 0.0;
             }
-            s->fpos[3 * i + d] = (float)r[d];
-            s->fvel[3 * i + d] = (float)v[d];
-            s->fang[3 * i + d] = (float)s->p[i].w[d];
+            s->fpos[o + d] = (float)r[d];
+            s->fvel[o + d] = (float)v[d];
+            s->fang[o + d] = (float)s->cold[i].w[d];
         }
     }
     double T = drive_period(s->dr), t0 = drive_start(s->dr);
@@ -908,13 +1098,14 @@ void sim_state(const sim *s, double *pos, double *vel, double *angvel)
     for (size_t i = 0; i < s->n; i++) {
         double r[3], v[3];
         pos_at(s, &s->p[i], s->now, r, v);
+        size_t o = 3 * (size_t)s->id[i];
         for (int d = 0; d < 3; d++) {
             if (pos)
-                pos[3 * i + d] = r[d];
+                pos[o + d] = r[d];
             if (vel)
-                vel[3 * i + d] = v[d];
+                vel[o + d] = v[d];
             if (angvel)
-                angvel[3 * i + d] = s->p[i].w[d];
+                angvel[o + d] = s->cold[i].w[d];
         }
     }
 }
@@ -926,7 +1117,7 @@ void sim_energy(const sim *s, double *kin, double *rot, double *pot)
         double r[3], v[3];
         pos_at(s, &s->p[i], s->now, r, v);
         k += 0.5 * COL_MASS * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-        const double *om = s->p[i].w;
+        const double *om = s->cold[i].w;
         w += 0.5 * COL_INERTIA * (om[0] * om[0] + om[1] * om[1] + om[2] * om[2]);
         u += COL_MASS * s->g * r[2];
     }

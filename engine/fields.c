@@ -1,0 +1,338 @@
+/* fields: binned view fields of one frame, exactly as docs/FORMAT.md defines them. */
+#include "fields.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "scene.h"
+
+_Static_assert((int)FIELDS_VIEW_TOP == (int)SCENE_VIEW_TOP &&
+                   (int)FIELDS_VIEW_HEIGHT == (int)SCENE_VIEW_HEIGHT &&
+                   (int)FIELDS_VIEW_SIDE == (int)SCENE_VIEW_SIDE &&
+                   (int)FIELDS_VIEW_MOMENTUM == (int)SCENE_VIEW_MOMENTUM &&
+                   (int)FIELDS_VIEW_SPACETIME == (int)SCENE_VIEW_SPACETIME,
+               "fields view bits must match scene view bits");
+
+#define GRAIN_RADIUS 0.5 /* a = sigma / 2 */
+
+struct fields {
+    fields_geom g;
+    int views;
+    size_t nx, ny, ncell;
+    double cx, cy, ox, oy;   /* cell size, origin */
+    unsigned char *inside;   /* [ncell] 1 when the cell centre is in the domain */
+    /* per-frame accumulators (double: sums of up to 1e6 floats) */
+    double *cnt, *sumz, *maxz, *sumph, *sumpz; /* [ncell] */
+    double *xcnt, *xsum;                      /* [nx] */
+    float *out[FIELDS_COUNT];
+    size_t nslab, slab_count, slab_dropped;
+    char err[256];
+};
+
+static const char *const field_names[FIELDS_COUNT] = {
+    "surface_height", "mean_height", "momentum_h", "momentum_z",
+    "spacetime_px",   "slab/position", "slab/velocity",
+};
+
+const char *fields_name(int which)
+{
+    return which >= 0 && which < FIELDS_COUNT ? field_names[which] : "?";
+}
+
+const char *fields_error(const fields *f) { return f ? f->err : "no fields object"; }
+
+static int check_geom(const fields_geom *g, int views, char *err, size_t errlen)
+{
+    if (g->dimension != 2 && g->dimension != 3) {
+        snprintf(err, errlen, "fields: dimension %d, expected 2 or 3", g->dimension);
+        return -1;
+    }
+    if (!(g->cell > 0.0) || !(g->lx >= g->cell) || (g->dimension == 3 && !(g->ly >= g->cell))) {
+        snprintf(err, errlen, "fields: box %g x %g with cell %g gives no grid", g->lx, g->ly,
+                 g->cell);
+        return -1;
+    }
+    if (views & ~(FIELDS_VIEW_TOP | FIELDS_VIEW_HEIGHT | FIELDS_VIEW_SIDE |
+                  FIELDS_VIEW_MOMENTUM | FIELDS_VIEW_SPACETIME)) {
+        snprintf(err, errlen, "fields: unknown view bits 0x%x", views);
+        return -1;
+    }
+    return 0;
+}
+
+/* FORMAT.md: nx = round(Lx / cell), ny = round(Ly / cell); dimension 2 has one row at y = 0. */
+static void set_grid(fields *f)
+{
+    const fields_geom *g = &f->g;
+    f->nx = (size_t)lround(g->lx / g->cell);
+    f->cx = g->lx / (double)f->nx;
+    if (g->dimension == 2) {
+        f->ny = 1;
+        f->cy = g->cell;
+        f->oy = -0.5 * g->cell;
+    } else {
+        f->ny = (size_t)lround(g->ly / g->cell);
+        f->cy = g->ly / (double)f->ny;
+        f->oy = g->cylinder ? -0.5 * g->ly : 0.0;
+    }
+    f->ox = g->cylinder ? -0.5 * g->lx : 0.0;
+    f->ncell = f->nx * f->ny;
+}
+
+static void mark_inside(fields *f)
+{
+    double r = 0.5 * f->g.lx;
+    for (size_t j = 0; j < f->ny; j++)
+        for (size_t i = 0; i < f->nx; i++) {
+            double x = f->ox + ((double)i + 0.5) * f->cx, y = f->oy + ((double)j + 0.5) * f->cy;
+            f->inside[j * f->nx + i] = !f->g.cylinder || x * x + y * y <= r * r;
+        }
+}
+
+static int alloc_all(fields *f)
+{
+    size_t nc = f->ncell, nx = f->nx;
+    f->inside = malloc(nc);
+    f->cnt = calloc(nc, sizeof(double));
+    f->sumz = calloc(nc, sizeof(double));
+    f->maxz = calloc(nc, sizeof(double));
+    f->sumph = calloc(nc, sizeof(double));
+    f->sumpz = calloc(nc, sizeof(double));
+    f->xcnt = calloc(nx, sizeof(double));
+    f->xsum = calloc(nx, sizeof(double));
+    if (!f->inside || !f->cnt || !f->sumz || !f->maxz || !f->sumph || !f->sumpz || !f->xcnt ||
+        !f->xsum)
+        return -1;
+    static const int need[FIELDS_SPACETIME_PX + 1] = {
+        FIELDS_VIEW_TOP, FIELDS_VIEW_HEIGHT, FIELDS_VIEW_MOMENTUM, FIELDS_VIEW_MOMENTUM,
+        FIELDS_VIEW_SPACETIME};
+    for (int w = 0; w <= FIELDS_SPACETIME_PX; w++) {
+        if (!(f->views & need[w]))
+            continue;
+        f->out[w] = malloc((w == FIELDS_SPACETIME_PX ? nx : nc) * sizeof(float));
+        if (!f->out[w])
+            return -1;
+    }
+    return 0;
+}
+
+fields *fields_create(const fields_geom *g, int views, char *err, size_t errlen)
+{
+    if (!g || check_geom(g, views, err, errlen))
+        return NULL;
+    fields *f = calloc(1, sizeof *f);
+    if (!f) {
+        snprintf(err, errlen, "fields: out of memory");
+        return NULL;
+    }
+    f->g = *g;
+    f->views = views;
+    set_grid(f);
+    if (alloc_all(f)) {
+        fields_destroy(f);
+        snprintf(err, errlen, "fields: out of memory for a %zu x %zu grid", f->nx, f->ny);
+        return NULL;
+    }
+    mark_inside(f);
+    return f;
+}
+
+void fields_destroy(fields *f)
+{
+    if (!f)
+        return;
+    free(f->inside);
+    free(f->cnt);
+    free(f->sumz);
+    free(f->maxz);
+    free(f->sumph);
+    free(f->sumpz);
+    free(f->xcnt);
+    free(f->xsum);
+    for (int w = 0; w < FIELDS_COUNT; w++)
+        free(f->out[w]);
+    free(f);
+}
+
+static size_t bin_of(double v, double o, double c, size_t n)
+{
+    double k = floor((v - o) / c);
+    if (k < 0.0)
+        return 0; /* wrapped coordinates may sit on the edge by rounding */
+    return k >= (double)n ? n - 1 : (size_t)k;
+}
+
+static void clear_acc(fields *f)
+{
+    memset(f->cnt, 0, f->ncell * sizeof(double));
+    memset(f->sumz, 0, f->ncell * sizeof(double));
+    memset(f->sumph, 0, f->ncell * sizeof(double));
+    memset(f->sumpz, 0, f->ncell * sizeof(double));
+    memset(f->xcnt, 0, f->nx * sizeof(double));
+    memset(f->xsum, 0, f->nx * sizeof(double));
+    for (size_t c = 0; c < f->ncell; c++)
+        f->maxz[c] = -INFINITY;
+}
+
+static int finite3(const float *p) { return isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]); }
+
+/* One pass over the grains: column sums and maxima, x-bin sums. */
+static void accumulate(fields *f, size_t n, const float *pos, const float *vel)
+{
+    int is3 = f->g.dimension == 3;
+    for (size_t k = 0; k < n; k++) {
+        const float *p = pos + 3 * k, *v = vel ? vel + 3 * k : NULL;
+        if (!finite3(p) || (v && !finite3(v)))
+            continue;
+        size_t i = bin_of(p[0], f->ox, f->cx, f->nx);
+        size_t j = is3 ? bin_of(p[1], f->oy, f->cy, f->ny) : 0;
+        size_t c = j * f->nx + i;
+        f->cnt[c] += 1.0;
+        f->sumz[c] += p[2];
+        if (p[2] + GRAIN_RADIUS > f->maxz[c])
+            f->maxz[c] = p[2] + GRAIN_RADIUS;
+        if (v) {
+            f->sumph[c] += sqrt((double)v[0] * v[0] + (double)v[1] * v[1]);
+            f->sumpz[c] += v[2];
+            f->xcnt[i] += 1.0;
+            f->xsum[i] += v[0];
+        }
+    }
+}
+
+/* Column means relative to the plate (m = 1, so momentum = velocity). */
+static void finish_grids(fields *f, double plate_z)
+{
+    for (size_t c = 0; c < f->ncell; c++) {
+        double m = f->cnt[c];
+        int ok = f->inside[c] && m > 0.0;
+        if (f->out[FIELDS_SURFACE_HEIGHT])
+            f->out[FIELDS_SURFACE_HEIGHT][c] = ok ? (float)(f->maxz[c] - plate_z) : NAN;
+        if (f->out[FIELDS_MEAN_HEIGHT])
+            f->out[FIELDS_MEAN_HEIGHT][c] = ok ? (float)(f->sumz[c] / m - plate_z) : NAN;
+        if (f->out[FIELDS_MOMENTUM_H])
+            f->out[FIELDS_MOMENTUM_H][c] = ok ? (float)(f->sumph[c] / m) : NAN;
+        if (f->out[FIELDS_MOMENTUM_Z])
+            f->out[FIELDS_MOMENTUM_Z][c] = ok ? (float)(f->sumpz[c] / m) : NAN;
+    }
+    if (f->out[FIELDS_SPACETIME_PX])
+        for (size_t i = 0; i < f->nx; i++)
+            f->out[FIELDS_SPACETIME_PX][i] =
+                f->xcnt[i] > 0.0 ? (float)(f->xsum[i] / f->xcnt[i]) : NAN;
+}
+
+static int in_slab(const fields *f, const float *p)
+{
+    return f->g.slab_width <= 0.0 || f->g.dimension == 2 ||
+           fabs((double)p[1] - f->g.slab_y) < 0.5 * f->g.slab_width;
+}
+
+/* The slab arrays are sized at the first frame (FORMAT.md: 1.5 x its count). */
+static int size_slab(fields *f, size_t n, const float *pos)
+{
+    size_t m = f->g.slab_max;
+    if (m == 0) {
+        size_t c = 0;
+        for (size_t k = 0; k < n; k++)
+            c += finite3(pos + 3 * k) && in_slab(f, pos + 3 * k);
+        m = c + (c + 1) / 2;
+        if (m == 0)
+            m = 1;
+    }
+    f->out[FIELDS_SLAB_POSITION] = malloc(m * 3 * sizeof(float));
+    f->out[FIELDS_SLAB_VELOCITY] = malloc(m * 3 * sizeof(float));
+    if (!f->out[FIELDS_SLAB_POSITION] || !f->out[FIELDS_SLAB_VELOCITY]) {
+        snprintf(f->err, sizeof f->err, "fields: out of memory for a slab of %zu grains", m);
+        return -1;
+    }
+    f->nslab = m;
+    return 0;
+}
+
+static int fill_slab(fields *f, size_t n, const float *pos, const float *vel)
+{
+    if (!f->nslab && size_slab(f, n, pos))
+        return -1;
+    float *sp = f->out[FIELDS_SLAB_POSITION], *sv = f->out[FIELDS_SLAB_VELOCITY];
+    size_t c = 0, drop = 0;
+    for (size_t k = 0; k < n; k++) {
+        const float *p = pos + 3 * k;
+        if (!finite3(p) || !in_slab(f, p))
+            continue;
+        if (c == f->nslab) {
+            drop++;
+            continue;
+        }
+        memcpy(sp + 3 * c, p, 3 * sizeof(float));
+        for (int d = 0; d < 3; d++)
+            sv[3 * c + d] = vel ? vel[3 * k + d] : NAN;
+        c++;
+    }
+    for (size_t k = 3 * c; k < 3 * f->nslab; k++)
+        sp[k] = sv[k] = NAN;
+    f->slab_count = c;
+    f->slab_dropped = drop;
+    return 0;
+}
+
+int fields_compute(fields *f, size_t n, const float *pos, const float *vel, double plate_z)
+{
+    if (!f)
+        return -1;
+    f->err[0] = '\0';
+    if (n > 0 && !pos) {
+        snprintf(f->err, sizeof f->err, "fields: no positions given for %zu grains", n);
+        return -1;
+    }
+    if (!vel && n > 0 && (f->views & (FIELDS_VIEW_MOMENTUM | FIELDS_VIEW_SPACETIME))) {
+        snprintf(f->err, sizeof f->err, "fields: momentum and spacetime views need velocities");
+        return -1;
+    }
+    clear_acc(f);
+    accumulate(f, n, pos, vel);
+    finish_grids(f, plate_z);
+    if (f->views & FIELDS_VIEW_SIDE)
+        return fill_slab(f, n, pos, vel);
+    return 0;
+}
+
+const float *fields_get(const fields *f, int which, size_t dims[3])
+{
+    if (dims)
+        dims[0] = dims[1] = dims[2] = 0;
+    if (!f || which < 0 || which >= FIELDS_COUNT || !f->out[which])
+        return NULL;
+    if (dims) {
+        if (which == FIELDS_SPACETIME_PX) {
+            dims[0] = f->nx;
+        } else if (which >= FIELDS_SLAB_POSITION) {
+            dims[0] = f->nslab;
+            dims[1] = 3;
+        } else {
+            dims[0] = f->ny;
+            dims[1] = f->nx;
+        }
+    }
+    return f->out[which];
+}
+
+void fields_grid(const fields *f, size_t *nx, size_t *ny, double cell[2], double origin[2])
+{
+    if (nx)
+        *nx = f->nx;
+    if (ny)
+        *ny = f->ny;
+    if (cell) {
+        cell[0] = f->cx;
+        cell[1] = f->cy;
+    }
+    if (origin) {
+        origin[0] = f->ox;
+        origin[1] = f->oy;
+    }
+}
+
+size_t fields_slab_count(const fields *f) { return f ? f->slab_count : 0; }
+size_t fields_slab_dropped(const fields *f) { return f ? f->slab_dropped : 0; }

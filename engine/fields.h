@@ -1,0 +1,95 @@
+/* fields: the binned view fields of one frame (docs/FORMAT.md, "View fields").
+ *
+ * Pure computation from a frame's particle arrays; no HDF5, no GL. The store
+ * (h5store) calls it to write /observables/<field> and the slab group; the
+ * renderer calls it to build the same fields from full particle data, so a
+ * picture looks the same whichever way the file was written.
+ *
+ * Grid (FORMAT.md): nx = round(Lx / cell), ny = round(Ly / cell); the cell
+ * [j][i] has centre x = ox + (i + 0.5) Lx/nx, y = oy + (j + 0.5) Ly/ny, with
+ * origin (ox, oy) = (0, 0) for a periodic box and (-D/2, -D/2) for a cylinder
+ * of diameter D (cells whose centre lies outside the disc hold NaN).
+ * Dimension 2 (centres in the x-z plane): ny = 1, the single row has centre
+ * y = 0 and height `cell`.
+ *
+ * Usage:
+ *     fields_geom g = { .dimension = 3, .lx = 200, .ly = 10, .cell = 1,
+ *                       .slab_y = 5, .slab_width = 2 };
+ *     fields *f = fields_create(&g, FIELDS_VIEW_TOP | FIELDS_VIEW_SIDE, err, sizeof err);
+ *     fields_compute(f, n, pos, vel, plate_z);        // every frame
+ *     const float *h = fields_get(f, FIELDS_SURFACE_HEIGHT, dims); // dims = {ny, nx, 0}
+ *     fields_destroy(f);
+ */
+#ifndef GS_FIELDS_H
+#define GS_FIELDS_H
+
+#include <stddef.h>
+
+/* View bits: the same values as SCENE_VIEW_* in scene.h (checked in fields.c). */
+enum {
+    FIELDS_VIEW_TOP = 1 << 0,       /* surface_height */
+    FIELDS_VIEW_HEIGHT = 1 << 1,    /* mean_height */
+    FIELDS_VIEW_SIDE = 1 << 2,      /* slab position, velocity, count */
+    FIELDS_VIEW_MOMENTUM = 1 << 3,  /* momentum_h, momentum_z */
+    FIELDS_VIEW_SPACETIME = 1 << 4, /* spacetime_px */
+};
+
+/* Field identifiers for fields_get(). */
+enum fields_which {
+    FIELDS_SURFACE_HEIGHT = 0, /* [ny][nx] max(z + 1/2) - z_p, NaN where empty */
+    FIELDS_MEAN_HEIGHT,        /* [ny][nx] mean z - z_p, NaN where empty */
+    FIELDS_MOMENTUM_H,         /* [ny][nx] mean sqrt(vx^2 + vy^2), NaN where empty */
+    FIELDS_MOMENTUM_Z,         /* [ny][nx] mean vz, NaN where empty */
+    FIELDS_SPACETIME_PX,       /* [nx] mean vx of grains with x in the bin, NaN where empty */
+    FIELDS_SLAB_POSITION,      /* [nslab][3] grains with |y - slab_y| < w/2, NaN padded */
+    FIELDS_SLAB_VELOCITY,      /* [nslab][3] their velocities, NaN padded */
+    FIELDS_COUNT
+};
+
+typedef struct fields_geom {
+    int dimension;      /* 2 or 3 */
+    int cylinder;       /* 1: cylinder of diameter lx centred on x = y = 0 */
+    double lx, ly;      /* box edges (sigma); cylinder: lx = ly = D; ly unused in 2D */
+    double cell;        /* [output] field_cell (sigma), > 0 */
+    double slab_y;      /* side view: slab centre in y */
+    double slab_width;  /* side view: slab thickness; <= 0 takes every grain */
+    size_t slab_max;    /* rows of the slab arrays; 0 = 1.5 x the first frame's count
+                           (known after the first fields_compute: a store declaring
+                           its slab datasets calls that first, or sets slab_max) */
+} fields_geom;
+
+typedef struct fields fields;
+
+/* `views` is an OR of FIELDS_VIEW_* bits; only those fields are computed.
+ * Returns NULL with a message in err on bad geometry or no memory. */
+fields *fields_create(const fields_geom *g, int views, char *err, size_t errlen);
+void fields_destroy(fields *f);
+
+/* Bin one frame. pos, vel: [n][3] (vel may be NULL when no requested view
+ * uses velocities). plate_z: plate position z_p at the frame. Grains with a
+ * non-finite coordinate are skipped. Returns 0, or -1 (see fields_error()). */
+int fields_compute(fields *f, size_t n, const float *pos, const float *vel, double plate_z);
+
+/* The last computed field, or NULL when `which` was not requested.
+ * dims (may be NULL) receives the shape, unused trailing entries 0:
+ * grids {ny, nx, 0}, spacetime {nx, 0, 0}, slab {nslab, 3, 0}. */
+const float *fields_get(const fields *f, int which, size_t dims[3]);
+
+/* Grid shape, cell size (x, y) and lower-left origin (x, y), as stored in the
+ * `cell` and `origin` attributes of every field group. */
+void fields_grid(const fields *f, size_t *nx, size_t *ny, double cell[2], double origin[2]);
+
+/* Side view: grains written to the slab arrays at the last frame (<= nslab),
+ * and how many more fell in the slab but did not fit (the arrays keep the
+ * lowest particle indices). */
+size_t fields_slab_count(const fields *f);
+size_t fields_slab_dropped(const fields *f);
+
+/* Message of the last failure ("" if none). */
+const char *fields_error(const fields *f);
+
+/* Field name as in /observables/<name> ("surface_height", ...), or the slab
+ * dataset path relative to /particles/grains ("slab/position"). */
+const char *fields_name(int which);
+
+#endif

@@ -1,0 +1,11 @@
+# Engine unit and physics-validation tests (cmocka). Each file states its
+# tolerances and why.
+engine_tests = {
+  'collide' : 60,
+  'predict' : 120,
+}
+foreach name, timeout : engine_tests
+  exe = executable('test_' + name, 'test_' + name + '.c',
+    dependencies : [engine_dep, cmocka_dep])
+  test(name, exe, suite : 'engine', timeout : timeout)
+endforeach
