@@ -1,0 +1,255 @@
+/* spheres: GL impostor spheres (see spheres.h). */
+#define GL_GLEXT_PROTOTYPES 1
+#include "spheres.h"
+
+#include <GL/gl.h>
+#include <GL/glext.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "image.h"
+
+struct spheres {
+    GLuint prog, vao, tbo, tbo_tex, lut_tex;
+    GLint u_cam, u_depth, u_rad, u_edge;
+    float *data;   /* staging: x, y, z, value per sphere */
+    size_t cap;
+};
+
+static const char *const vs_src =
+    "#version 330 core\n"
+    "uniform samplerBuffer uData;\n"  /* x, y, z, value */
+    "uniform vec4 uCam;\n"            /* x0, 2/(x1-x0), z0, 2/(z1-z0) */
+    "uniform vec2 uDepth;\n"          /* y0, 1/(y1-y0) */
+    "uniform float uRad;\n"
+    "out vec2 vOff; out float vVal; out float vDepth;\n"
+    "const vec2 corner[6] = vec2[6](vec2(-1,-1), vec2(1,-1), vec2(1,1),\n"
+    "                               vec2(-1,-1), vec2(1,1), vec2(-1,1));\n"
+    "void main() {\n"
+    "  vec4 d = texelFetch(uData, gl_VertexID / 6);\n"
+    "  vOff = corner[gl_VertexID % 6];\n"
+    "  vVal = d.w;\n"
+    "  vDepth = (d.y - uDepth.x) * uDepth.y;\n"
+    "  vec2 c = vec2(d.x, d.z) + uRad * vOff;\n"
+    "  gl_Position = vec4((c.x - uCam.x) * uCam.y - 1.0,\n"
+    "                     (c.y - uCam.z) * uCam.w - 1.0, 0.0, 1.0);\n"
+    "}\n";
+
+/* Ray along +y through the pixel hits the sphere at y_c - sqrt(r^2 - d^2). */
+static const char *const fs_src =
+    "#version 330 core\n"
+    "uniform sampler1D uLut;\n"
+    "uniform vec2 uDepth;\n"
+    "uniform float uRad;\n"
+    "uniform float uEdge;\n"          /* outline width as a fraction of r */
+    "in vec2 vOff; in float vVal; in float vDepth;\n"
+    "out vec4 colour;\n"
+    "void main() {\n"
+    "  float d2 = dot(vOff, vOff);\n"
+    "  if (d2 > 1.0) discard;\n"
+    "  gl_FragDepth = clamp(vDepth - sqrt(1.0 - d2) * uRad * uDepth.y, 0.0, 1.0);\n"
+    "  vec3 c = texture(uLut, vVal).rgb;\n"
+    /* a thin mid-grey rim separates touching grains of equal colour */
+    "  float rim = smoothstep(1.0 - 2.0 * uEdge, 1.0 - uEdge, sqrt(d2));\n"
+    "  colour = vec4(mix(c, vec3(0.45, 0.5, 0.6), rim), 1.0);\n"
+    "}\n";
+
+static GLuint compile(GLenum type, const char *src, char *err, size_t errlen)
+{
+    GLuint sh = glCreateShader(type);
+    glShaderSource(sh, 1, &src, NULL);
+    glCompileShader(sh);
+    GLint ok = 0;
+    glGetShaderiv(sh, GL_COMPILE_STATUS, &ok);
+    if (!ok) {
+        char log[512] = "";
+        glGetShaderInfoLog(sh, sizeof log, NULL, log);
+        snprintf(err, errlen, "GL: sphere shader does not compile: %s", log);
+        glDeleteShader(sh);
+        return 0;
+    }
+    return sh;
+}
+
+static int link_program(spheres *s, char *err, size_t errlen)
+{
+    GLuint vs = compile(GL_VERTEX_SHADER, vs_src, err, errlen);
+    GLuint fs = vs ? compile(GL_FRAGMENT_SHADER, fs_src, err, errlen) : 0;
+    if (!fs) {
+        if (vs)
+            glDeleteShader(vs);
+        return -1;
+    }
+    s->prog = glCreateProgram();
+    glAttachShader(s->prog, vs);
+    glAttachShader(s->prog, fs);
+    glLinkProgram(s->prog);
+    glDeleteShader(vs);
+    glDeleteShader(fs);
+    GLint ok = 0;
+    glGetProgramiv(s->prog, GL_LINK_STATUS, &ok);
+    if (!ok) {
+        snprintf(err, errlen, "GL: sphere program does not link");
+        return -1;
+    }
+    s->u_cam = glGetUniformLocation(s->prog, "uCam");
+    s->u_depth = glGetUniformLocation(s->prog, "uDepth");
+    s->u_rad = glGetUniformLocation(s->prog, "uRad");
+    s->u_edge = glGetUniformLocation(s->prog, "uEdge");
+    glUseProgram(s->prog);
+    glUniform1i(glGetUniformLocation(s->prog, "uData"), 0);
+    glUniform1i(glGetUniformLocation(s->prog, "uLut"), 1);
+    return 0;
+}
+
+spheres *spheres_create(char *err, size_t errlen)
+{
+    spheres *s = calloc(1, sizeof *s);
+    if (!s) {
+        snprintf(err, errlen, "GL: out of memory");
+        return NULL;
+    }
+    if (link_program(s, err, errlen)) {
+        spheres_destroy(s);
+        return NULL;
+    }
+    glGenVertexArrays(1, &s->vao); /* core profile draws need a bound VAO */
+    glGenBuffers(1, &s->tbo);
+    glGenTextures(1, &s->tbo_tex);
+    glGenTextures(1, &s->lut_tex);
+    glBindTexture(GL_TEXTURE_1D, s->lut_tex);
+    glTexParameteri(GL_TEXTURE_1D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_1D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_1D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    if (glGetError() != GL_NO_ERROR) {
+        snprintf(err, errlen, "GL: cannot set up the sphere renderer");
+        spheres_destroy(s);
+        return NULL;
+    }
+    return s;
+}
+
+void spheres_destroy(spheres *s)
+{
+    if (!s)
+        return;
+    if (s->prog)
+        glDeleteProgram(s->prog);
+    if (s->vao)
+        glDeleteVertexArrays(1, &s->vao);
+    if (s->tbo)
+        glDeleteBuffers(1, &s->tbo);
+    if (s->tbo_tex)
+        glDeleteTextures(1, &s->tbo_tex);
+    if (s->lut_tex)
+        glDeleteTextures(1, &s->lut_tex);
+    free(s->data);
+    free(s);
+}
+
+static void clear_rgb(uint32_t c)
+{
+    glClearColor(IMAGE_R(c) / 255.0f, IMAGE_G(c) / 255.0f, IMAGE_B(c) / 255.0f, 1.0f);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+}
+
+/* The plate: a scissored clear is the cheapest filled rectangle in GL. */
+static void draw_bar(const spheres_cam *cam, int w, int h, uint32_t bar, double z0, double z1)
+{
+    double sz = h / (cam->z1 - cam->z0);
+    int y0 = (int)floor((z0 - cam->z0) * sz), y1 = (int)ceil((z1 - cam->z0) * sz);
+    if (y1 <= 0 || y0 >= h || z1 <= z0)
+        return;
+    y0 = y0 < 0 ? 0 : y0;
+    y1 = y1 > h ? h : y1;
+    glEnable(GL_SCISSOR_TEST);
+    glScissor(0, y0, w, y1 - y0);
+    glClearColor(IMAGE_R(bar) / 255.0f, IMAGE_G(bar) / 255.0f, IMAGE_B(bar) / 255.0f, 1.0f);
+    glClear(GL_COLOR_BUFFER_BIT);
+    glDisable(GL_SCISSOR_TEST);
+}
+
+/* Pack finite spheres as (x, y, z, unit value); returns how many. */
+static size_t stage(spheres *s, size_t n, const float *pos, const float *val, const cmap *m)
+{
+    size_t k = 0;
+    for (size_t i = 0; i < n; i++) {
+        const float *p = pos + 3 * i;
+        if (!isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2]))
+            continue;
+        double t = val ? cmap_unit(m, val[i]) : 0.5;
+        float *d = s->data + 4 * k++;
+        d[0] = p[0];
+        d[1] = p[1];
+        d[2] = p[2];
+        /* texel centre of the LUT entry, as cmap_rgb picks it */
+        d[3] = isnan(t) ? 0.5f : (float)((lround(t * (CMAP_N - 1)) + 0.5) / CMAP_N);
+    }
+    return k;
+}
+
+static void upload_lut(spheres *s, const cmap *m)
+{
+    unsigned char rgb[CMAP_N * 3];
+    for (int k = 0; k < CMAP_N; k++) {
+        rgb[3 * k] = (unsigned char)IMAGE_R(m->lut[k]);
+        rgb[3 * k + 1] = (unsigned char)IMAGE_G(m->lut[k]);
+        rgb[3 * k + 2] = (unsigned char)IMAGE_B(m->lut[k]);
+    }
+    glActiveTexture(GL_TEXTURE1);
+    glBindTexture(GL_TEXTURE_1D, s->lut_tex);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    glTexImage1D(GL_TEXTURE_1D, 0, GL_RGB8, CMAP_N, 0, GL_RGB, GL_UNSIGNED_BYTE, rgb);
+}
+
+static void set_uniforms(spheres *s, const spheres_cam *cam, int w, double r)
+{
+    glUseProgram(s->prog);
+    glUniform4f(s->u_cam, (float)cam->x0, (float)(2.0 / (cam->x1 - cam->x0)), (float)cam->z0,
+                (float)(2.0 / (cam->z1 - cam->z0)));
+    glUniform2f(s->u_depth, (float)cam->y0, (float)(1.0 / (cam->y1 - cam->y0)));
+    glUniform1f(s->u_rad, (float)r);
+    double rpx = r * w / (cam->x1 - cam->x0);
+    glUniform1f(s->u_edge, (float)(rpx > 1.0 ? 0.9 / rpx : 0.3));
+}
+
+int spheres_draw(spheres *s, const spheres_cam *cam, int w, int h, size_t n, const float *pos,
+                 const float *val, double r, const cmap *m, uint32_t bg, uint32_t bar,
+                 double bar_z0, double bar_z1, char *err, size_t errlen)
+{
+    if (n > s->cap) {
+        float *d = realloc(s->data, n * 4 * sizeof(float));
+        if (!d) {
+            snprintf(err, errlen, "GL: out of memory for %zu spheres", n);
+            return -1;
+        }
+        s->data = d;
+        s->cap = n;
+    }
+    glViewport(0, 0, w, h);
+    clear_rgb(bg);
+    draw_bar(cam, w, h, bar, bar_z0, bar_z1);
+    size_t k = stage(s, n, pos, val, m);
+    if (k > 0) {
+        upload_lut(s, m);
+        glActiveTexture(GL_TEXTURE0);
+        glBindBuffer(GL_TEXTURE_BUFFER, s->tbo);
+        glBufferData(GL_TEXTURE_BUFFER, (GLsizeiptr)(k * 4 * sizeof(float)), s->data,
+                     GL_STREAM_DRAW);
+        glBindTexture(GL_TEXTURE_BUFFER, s->tbo_tex);
+        glTexBuffer(GL_TEXTURE_BUFFER, GL_RGBA32F, s->tbo);
+        set_uniforms(s, cam, w, r);
+        glEnable(GL_DEPTH_TEST);
+        glDepthFunc(GL_LESS);
+        glBindVertexArray(s->vao);
+        glDrawArrays(GL_TRIANGLES, 0, (GLsizei)(6 * k));
+        glDisable(GL_DEPTH_TEST);
+    }
+    GLenum e = glGetError();
+    if (e != GL_NO_ERROR) {
+        snprintf(err, errlen, "GL: drawing %zu spheres failed (0x%x)", k, e);
+        return -1;
+    }
+    return 0;
+}

@@ -1,0 +1,684 @@
+/* view: the five views (see view.h). */
+#include "view.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "relief.h"
+#include "spheres.h"
+
+#define PANEL_BG 0x101418u   /* around the data rectangle */
+#define SIDE_BG 0x1c2a48u    /* behind the grains: neither black nor white */
+#define PLATE_RGB 0xa8a8a8u
+#define SAMPLE_MAX 8192      /* values sorted per frame for the percentiles */
+#define PCT_LO 0.005
+#define PCT_HI 0.995
+
+struct view {
+    int kind, src;
+    view_opts o;
+    simfile_info info;      /* copy; info.path is not used */
+    fields *fl;             /* binning of particle data, NULL for stored fields */
+    size_t nx, ny;          /* grid of the 2-D fields / bins of the strip */
+    double cell[2], origin[2];
+    unsigned char *outside; /* [ny][nx] cylinder mask, NULL for a box */
+    relief *rel;            /* top */
+    float *shade;           /* top: shaded grid */
+    glctx *gl;              /* side */
+    spheres *sph;
+    float *vals;            /* side: |p_x| per grain */
+    size_t nvals;
+    float *sample;          /* [SAMPLE_MAX] percentile scratch */
+    float *hist;            /* spacetime: [hist_h][nx] rows of <p_x> */
+    unsigned *hist_n;       /* spacetime: frames averaged into each row (0 = not reached) */
+    int hist_h;
+    int nsub;               /* colour bars */
+    double lo[2], hi[2];
+    int scanned;
+    cmap map[2];
+    char label[2][64];
+    double zmin, zmax, ymin, ymax; /* side: extent seen in the scan */
+    double pps;
+};
+
+static int spacetime_alloc(view *v, char *err, size_t errlen);
+
+void view_opts_default(view_opts *o)
+{
+    memset(o, 0, sizeof *o);
+    o->lights = 12;
+    o->elevation = 20.0;
+    o->azimuth = 0.0;
+    o->smooth = 1;
+    o->cmap = NULL;
+    o->frames = 1;
+    o->x0 = o->x1 = NAN;
+}
+
+static const char *const names[] = {"top", "height", "side", "momentum", "spacetime"};
+
+int view_parse(const char *name)
+{
+    for (int k = 0; k < 5; k++)
+        if (!strcmp(name, names[k]))
+            return 1 << k;
+    return 0;
+}
+
+const char *view_name(int kind)
+{
+    for (int k = 0; k < 5; k++)
+        if (kind == 1 << k)
+            return names[k];
+    return "?";
+}
+
+int view_kind(const view *v) { return v->kind; }
+int view_source(const view *v) { return v->src; }
+double view_pixels_per_sigma(const view *v) { return v->pps; }
+
+/* ---- set-up */
+
+/* From particles, bin them as the store would (FORMAT.md grid). */
+static int make_binner(view *v, char *err, size_t errlen)
+{
+    const simfile_info *in = &v->info;
+    fields_geom g = {.dimension = in->dimension, .cylinder = in->cylinder, .lx = in->lx,
+                     .ly = in->ly, .cell = in->field_cell, .slab_y = in->slab_y,
+                     .slab_width = in->slab_width, .slab_max = in->n};
+    v->fl = fields_create(&g, v->kind, err, errlen);
+    if (!v->fl)
+        return -1;
+    fields_grid(v->fl, &v->nx, &v->ny, v->cell, v->origin);
+    return 0;
+}
+
+static void grid_from_file(view *v)
+{
+    const simfile_info *in = &v->info;
+    if (v->kind == FIELDS_VIEW_SPACETIME) {
+        v->nx = in->st_nx;
+        v->ny = 1;
+        v->cell[0] = in->st_cell;
+        v->origin[0] = in->st_origin;
+        return;
+    }
+    v->nx = in->nx;
+    v->ny = in->ny;
+    memcpy(v->cell, in->cell, sizeof v->cell);
+    memcpy(v->origin, in->origin, sizeof v->origin);
+}
+
+static int make_mask(view *v, char *err, size_t errlen)
+{
+    if (!v->info.cylinder || v->kind == FIELDS_VIEW_SPACETIME || v->kind == FIELDS_VIEW_SIDE)
+        return 0;
+    v->outside = malloc(v->nx * v->ny);
+    if (!v->outside) {
+        snprintf(err, errlen, "view: out of memory");
+        return -1;
+    }
+    double r = 0.5 * v->info.lx;
+    for (size_t j = 0; j < v->ny; j++)
+        for (size_t i = 0; i < v->nx; i++) {
+            double x = v->origin[0] + (i + 0.5) * v->cell[0];
+            double y = v->origin[1] + (j + 0.5) * v->cell[1];
+            v->outside[j * v->nx + i] = x * x + y * y > r * r;
+        }
+    return 0;
+}
+
+/* Shade on a grid up to 4x finer than the field, at most ~300k points. */
+static int make_relief(view *v, char *err, size_t errlen)
+{
+    int ss = 1;
+    while (ss < 4 && (v->nx * v->ny) * (size_t)((ss + 1) * (ss + 1)) <= 300000)
+        ss++;
+    relief_opts ro = {.lights = v->o.lights, .elevation = v->o.elevation,
+                      .azimuth = v->o.azimuth, .periodic = !v->info.cylinder,
+                      .smooth = v->o.smooth};
+    v->rel = relief_create(v->nx, v->ny, v->cell[0], v->cell[1], ss, &ro, err, errlen);
+    if (!v->rel)
+        return -1;
+    size_t w, h;
+    relief_size(v->rel, &w, &h);
+    v->shade = malloc(w * h * sizeof(float));
+    if (!v->shade) {
+        snprintf(err, errlen, "view: out of memory");
+        return -1;
+    }
+    return 0;
+}
+
+static void set_labels(view *v)
+{
+    v->nsub = v->kind == FIELDS_VIEW_MOMENTUM ? 2 : 1;
+    switch (v->kind) {
+    case FIELDS_VIEW_TOP:
+        snprintf(v->label[0], sizeof v->label[0], "reflectance (%d lights at %g\xc2\xb0)",
+                 v->o.lights, v->o.elevation);
+        break;
+    case FIELDS_VIEW_HEIGHT: snprintf(v->label[0], sizeof v->label[0], "<z> - z_p"); break;
+    case FIELDS_VIEW_SIDE:
+        snprintf(v->label[0], sizeof v->label[0], "%s",
+                 v->src & (SIMFILE_VELOCITY | SIMFILE_SLAB_VELOCITY) ? "|p_x|" : "grains");
+        break;
+    case FIELDS_VIEW_MOMENTUM:
+        snprintf(v->label[0], sizeof v->label[0], "<|p_h|>");
+        snprintf(v->label[1], sizeof v->label[1], "<p_z>");
+        break;
+    default: snprintf(v->label[0], sizeof v->label[0], "<p_x>(x,t)"); break;
+    }
+}
+
+static int check_geometry(const view *v, char *err, size_t errlen)
+{
+    if (!(v->info.lx > 0) || ((v->kind & (FIELDS_VIEW_TOP | FIELDS_VIEW_HEIGHT |
+                                          FIELDS_VIEW_MOMENTUM)) &&
+                              v->nx == 0)) {
+        snprintf(err, errlen, "view %s: the file gives no box size or field grid",
+                 view_name(v->kind));
+        return -1;
+    }
+    return 0;
+}
+
+static int setup(view *v, char *err, size_t errlen)
+{
+    int from_particles = !(v->src & (SIMFILE_SLAB | SIMFILE_SURFACE_HEIGHT | SIMFILE_MEAN_HEIGHT |
+                                     SIMFILE_MOMENTUM_H | SIMFILE_SPACETIME_PX));
+    if (from_particles && !(v->src & SIMFILE_POSITION)) {
+        snprintf(err, errlen, "view %s: no data source", view_name(v->kind));
+        return -1;
+    }
+    if (from_particles && make_binner(v, err, errlen))
+        return -1;
+    if (!from_particles)
+        grid_from_file(v);
+    if (check_geometry(v, err, errlen) || make_mask(v, err, errlen))
+        return -1;
+    if (v->kind == FIELDS_VIEW_TOP && make_relief(v, err, errlen))
+        return -1;
+    if (v->kind == FIELDS_VIEW_SPACETIME && spacetime_alloc(v, err, errlen))
+        return -1;
+    if (v->kind == FIELDS_VIEW_SIDE) {
+        if (!v->gl) {
+            snprintf(err, errlen, "view side needs a GL context");
+            return -1;
+        }
+        v->sph = spheres_create(err, errlen);
+        if (!v->sph)
+            return -1;
+    }
+    v->sample = malloc(SAMPLE_MAX * sizeof(float));
+    if (!v->sample) {
+        snprintf(err, errlen, "view: out of memory");
+        return -1;
+    }
+    set_labels(v);
+    return 0;
+}
+
+view *view_create(int kind, const simfile_info *info, int src, const view_opts *o, glctx *gl,
+                  char *err, size_t errlen)
+{
+    if (!view_parse(view_name(kind))) {
+        snprintf(err, errlen, "unknown view %d", kind);
+        return NULL;
+    }
+    view *v = calloc(1, sizeof *v);
+    if (!v) {
+        snprintf(err, errlen, "view: out of memory");
+        return NULL;
+    }
+    v->kind = kind;
+    v->src = src;
+    v->o = *o;
+    v->info = *info;
+    v->info.path = NULL;
+    v->gl = gl;
+    v->lo[0] = v->lo[1] = INFINITY;
+    v->hi[0] = v->hi[1] = -INFINITY;
+    v->zmin = v->ymin = INFINITY;
+    v->zmax = v->ymax = -INFINITY;
+    if (setup(v, err, errlen)) {
+        view_destroy(v);
+        return NULL;
+    }
+    return v;
+}
+
+void view_destroy(view *v)
+{
+    if (!v)
+        return;
+    fields_destroy(v->fl);
+    free(v->outside);
+    relief_destroy(v->rel);
+    free(v->shade);
+    spheres_destroy(v->sph);
+    free(v->vals);
+    free(v->sample);
+    free(v->hist);
+    free(v->hist_n);
+    free(v);
+}
+
+/* ---- per-frame data */
+
+/* Bin the frame's particles when the view works from particle data. */
+static int prepare(view *v, const simfile_frame *fr, char *err, size_t errlen)
+{
+    if (!v->fl)
+        return 0;
+    if (!fr->pos) {
+        snprintf(err, errlen, "view %s: frame %zu has no particle positions", view_name(v->kind),
+                 fr->index);
+        return -1;
+    }
+    if (fields_compute(v->fl, fr->n, fr->pos, fr->vel, fr->plate_z)) {
+        snprintf(err, errlen, "view %s: %s", view_name(v->kind), fields_error(v->fl));
+        return -1;
+    }
+    return 0;
+}
+
+static const float *field_of(const view *v, const simfile_frame *fr, int which)
+{
+    if (v->fl)
+        return fields_get(v->fl, which, NULL);
+    return fr->field[which];
+}
+
+/* Slab grains of the frame: stored slab, or the binner's slab selection. */
+static size_t slab_of(const view *v, const simfile_frame *fr, const float **pos,
+                      const float **vel)
+{
+    if (!v->fl) {
+        *pos = fr->slab_pos;
+        *vel = fr->slab_vel;
+        return fr->slab_n;
+    }
+    *pos = fields_get(v->fl, FIELDS_SLAB_POSITION, NULL);
+    *vel = fr->vel ? fields_get(v->fl, FIELDS_SLAB_VELOCITY, NULL) : NULL;
+    return fields_slab_count(v->fl);
+}
+
+static int side_values(view *v, size_t n, const float *vel, char *err, size_t errlen)
+{
+    if (n > v->nvals) {
+        float *p = realloc(v->vals, n * sizeof(float));
+        if (!p) {
+            snprintf(err, errlen, "view side: out of memory");
+            return -1;
+        }
+        v->vals = p;
+        v->nvals = n;
+    }
+    for (size_t i = 0; vel && i < n; i++)
+        v->vals[i] = fabsf(vel[3 * i]); /* |p_x| = m |v_x|, m = 1 */
+    return 0;
+}
+
+/* ---- range pass */
+
+static int cmp_float(const void *a, const void *b)
+{
+    float x = *(const float *)a, y = *(const float *)b;
+    return (x > y) - (x < y);
+}
+
+/* Widen [lo, hi] of sub-bar `s` by the 0.5% and 99.5% points of the finite
+ * values of a (stride over a sample, so one flying grain cannot wash out
+ * the whole movie). */
+static void widen(view *v, int s, const float *a, size_t n)
+{
+    size_t step = n / SAMPLE_MAX + 1, m = 0;
+    for (size_t i = 0; i < n && m < SAMPLE_MAX; i += step)
+        if (isfinite(a[i]))
+            v->sample[m++] = a[i];
+    if (m == 0)
+        return;
+    qsort(v->sample, m, sizeof(float), cmp_float);
+    double lo = v->sample[(size_t)(PCT_LO * (m - 1))], hi = v->sample[(size_t)(PCT_HI * (m - 1))];
+    v->lo[s] = lo < v->lo[s] ? lo : v->lo[s];
+    v->hi[s] = hi > v->hi[s] ? hi : v->hi[s];
+}
+
+static int scan_side(view *v, const simfile_frame *fr, char *err, size_t errlen)
+{
+    const float *pos, *vel;
+    size_t n = slab_of(v, fr, &pos, &vel);
+    for (size_t i = 0; i < n; i++) {
+        const float *p = pos + 3 * i;
+        if (!isfinite(p[2]))
+            continue;
+        v->zmax = p[2] + 0.5 > v->zmax ? p[2] + 0.5 : v->zmax;
+        v->ymin = p[1] < v->ymin ? p[1] : v->ymin;
+        v->ymax = p[1] > v->ymax ? p[1] : v->ymax;
+    }
+    double pz = isfinite(fr->plate_z) ? fr->plate_z : 0.0;
+    v->zmin = pz < v->zmin ? pz : v->zmin;
+    if (!vel)
+        return 0;
+    if (side_values(v, n, vel, err, errlen))
+        return -1;
+    widen(v, 0, v->vals, n);
+    return 0;
+}
+
+int view_scan(view *v, const simfile_frame *fr, char *err, size_t errlen)
+{
+    if (prepare(v, fr, err, errlen))
+        return -1;
+    size_t ng = v->nx * v->ny;
+    switch (v->kind) {
+    case FIELDS_VIEW_TOP: {
+        relief_shade(v->rel, field_of(v, fr, FIELDS_SURFACE_HEIGHT), v->outside, v->shade);
+        size_t w, h;
+        relief_size(v->rel, &w, &h);
+        widen(v, 0, v->shade, w * h);
+        break;
+    }
+    case FIELDS_VIEW_HEIGHT: widen(v, 0, field_of(v, fr, FIELDS_MEAN_HEIGHT), ng); break;
+    case FIELDS_VIEW_MOMENTUM:
+        widen(v, 0, field_of(v, fr, FIELDS_MOMENTUM_H), ng);
+        widen(v, 1, field_of(v, fr, FIELDS_MOMENTUM_Z), ng);
+        break;
+    case FIELDS_VIEW_SPACETIME: widen(v, 0, field_of(v, fr, FIELDS_SPACETIME_PX), v->nx); break;
+    case FIELDS_VIEW_SIDE: return scan_side(v, fr, err, errlen);
+    }
+    v->scanned = 1;
+    return 0;
+}
+
+/* Signed quantities get a range symmetric about 0 (black = most negative,
+ * white = most positive, mid grey = 0, as the paper's Figs. 9b and 11);
+ * magnitudes start at 0. */
+static void shape_range(const view *v, int s, double *lo, double *hi)
+{
+    int signed_q = v->kind == FIELDS_VIEW_SPACETIME || (v->kind == FIELDS_VIEW_MOMENTUM && s == 1);
+    int magnitude = v->kind == FIELDS_VIEW_TOP || v->kind == FIELDS_VIEW_SIDE ||
+                    (v->kind == FIELDS_VIEW_MOMENTUM && s == 0);
+    if (!isfinite(*lo) || !isfinite(*hi)) {
+        *lo = signed_q ? -1.0 : 0.0;
+        *hi = 1.0;
+    }
+    if (signed_q) {
+        double m = fmax(fabs(*lo), fabs(*hi));
+        *lo = -m;
+        *hi = m;
+    } else if (magnitude) {
+        *lo = 0.0;
+    }
+    /* Reflectance: a flat lit surface (I = 1) shows light grey, not white,
+     * so slopes turned to the LEDs can still come out brighter. */
+    if (v->kind == FIELDS_VIEW_TOP)
+        *hi *= 1.25;
+    if (!(*hi > *lo)) {
+        double c = 0.5 * (*lo + *hi), d = fmax(fabs(c) * 0.05, 0.5);
+        *lo = magnitude ? 0.0 : c - d;
+        *hi = c + d;
+    }
+}
+
+int view_fix_range(view *v, char *err, size_t errlen)
+{
+    for (int s = 0; s < v->nsub; s++) {
+        double lo = v->lo[s], hi = v->hi[s];
+        if (v->o.has_range && s == 0) {
+            lo = v->o.lo;
+            hi = v->o.hi;
+        } else if (v->o.has_range) { /* <p_z> beside <|p_h|>: same scale, signed */
+            hi = fmax(fabs(v->o.lo), fabs(v->o.hi));
+            lo = -hi;
+        } else {
+            shape_range(v, s, &lo, &hi);
+        }
+        if (cmap_init(&v->map[s], v->o.cmap, lo, hi, err, errlen))
+            return -1;
+    }
+    if (!isfinite(v->zmin))
+        v->zmin = 0.0;
+    if (!isfinite(v->zmax) || v->zmax < v->zmin + 2.0)
+        v->zmax = v->zmin + (isfinite(v->info.depth) ? 3.0 * v->info.depth : 10.0);
+    return 0;
+}
+
+int view_legend(const view *v, int k, const cmap **m, const char **label)
+{
+    if (k < 0 || k >= v->nsub)
+        return v->nsub;
+    *m = &v->map[k];
+    *label = v->label[k];
+    return v->nsub;
+}
+
+/* ---- geometry of the picture */
+
+static void side_window(const view *v, double *x0, double *x1)
+{
+    double ox = v->info.cylinder ? -0.5 * v->info.lx : 0.0;
+    *x0 = isfinite(v->o.x0) ? v->o.x0 : ox;
+    *x1 = isfinite(v->o.x1) ? v->o.x1 : ox + v->info.lx;
+}
+
+/* Side view z range: from below the lowest plate to above the highest grain. */
+static void side_zrange(const view *v, double *z0, double *z1)
+{
+    *z0 = v->zmin - 1.5;
+    *z1 = v->zmax + 0.5;
+}
+
+static double grid_aspect(const view *v)
+{
+    double a = (v->nx * v->cell[0]) / (v->ny * v->cell[1]);
+    return a > 8.0 ? 8.0 : a; /* a 2-D layer's one-row grid still gets some height */
+}
+
+double view_aspect(const view *v)
+{
+    double x0, x1, z0, z1;
+    switch (v->kind) {
+    case FIELDS_VIEW_SIDE:
+        side_window(v, &x0, &x1);
+        side_zrange(v, &z0, &z1);
+        return (x1 - x0) / (z1 - z0);
+    case FIELDS_VIEW_MOMENTUM: return 2.0 * grid_aspect(v) * 1.02;
+    case FIELDS_VIEW_SPACETIME: return 1.0;
+    default: return grid_aspect(v);
+    }
+}
+
+/* Largest rectangle of aspect a centred in (x, y, w, h). */
+static void fit(double a, int x, int y, int w, int h, int r[4])
+{
+    int fw = w, fh = (int)lround(w / a);
+    if (fh > h) {
+        fh = h;
+        fw = (int)lround(h * a);
+    }
+    r[0] = x + (w - fw) / 2;
+    r[1] = y + (h - fh) / 2;
+    r[2] = fw < 1 ? 1 : fw;
+    r[3] = fh < 1 ? 1 : fh;
+}
+
+/* Width of each of the two momentum maps in a rectangle rw wide (1% gap). */
+static int momentum_half(int rw) { return (rw - (rw / 100 + 2)) / 2; }
+
+/* Scale of a data rectangle rw pixels wide (momentum: two maps side by side). */
+static double pixels_per_sigma(const view *v, int rw)
+{
+    double x0, x1;
+    if (v->kind == FIELDS_VIEW_SIDE) {
+        side_window(v, &x0, &x1);
+        return rw / (x1 - x0);
+    }
+    if (v->kind == FIELDS_VIEW_MOMENTUM)
+        return momentum_half(rw) / (v->nx * v->cell[0]);
+    return rw / (v->nx * v->cell[0]);
+}
+
+/* ---- drawing */
+
+/* Bilinear value of grid g at continuous cell coordinates (u, v); a NaN
+ * neighbour makes it fall back to the nearest cell (no smearing of the
+ * cylinder edge or of empty columns). */
+static double grid_sample(const float *g, size_t nx, size_t ny, double u, double v)
+{
+    u -= 0.5;
+    v -= 0.5;
+    long i = (long)floor(u), j = (long)floor(v);
+    double fu = u - i, fv = v - j;
+    long i0 = i < 0 ? 0 : i, j0 = j < 0 ? 0 : j;
+    long i1 = i + 1 >= (long)nx ? (long)nx - 1 : i + 1;
+    long j1 = j + 1 >= (long)ny ? (long)ny - 1 : j + 1;
+    i0 = i0 >= (long)nx ? (long)nx - 1 : i0;
+    j0 = j0 >= (long)ny ? (long)ny - 1 : j0;
+    double a = g[j0 * nx + i0], b = g[j0 * nx + i1], c = g[j1 * nx + i0], d = g[j1 * nx + i1];
+    if (isnan(a) || isnan(b) || isnan(c) || isnan(d)) {
+        long in = fu < 0.5 ? i0 : i1, jn = fv < 0.5 ? j0 : j1;
+        return g[jn * nx + in];
+    }
+    return (1 - fv) * ((1 - fu) * a + fu * b) + fv * ((1 - fu) * c + fu * d);
+}
+
+/* Grid g ([ny][nx], row 0 at the lowest y) into rectangle r, +y up. */
+static void draw_grid(image *dst, const int r[4], const float *g, size_t nx, size_t ny,
+                      const cmap *m)
+{
+    uint32_t *px = image_pixels(dst);
+    ptrdiff_t st = image_stride(dst);
+    int W = image_width(dst), H = image_height(dst);
+    for (int y = r[1]; y < r[1] + r[3]; y++) {
+        if (y < 0 || y >= H)
+            continue;
+        double v = (r[1] + r[3] - (y + 0.5)) / r[3] * (double)ny;
+        for (int x = r[0]; x < r[0] + r[2]; x++) {
+            if (x < 0 || x >= W)
+                continue;
+            double u = (x + 0.5 - r[0]) / r[2] * (double)nx;
+            px[y * st + x] = g ? cmap_rgb(m, grid_sample(g, nx, ny, u, v)) : CMAP_NODATA;
+        }
+    }
+}
+
+static void draw_top(view *v, const simfile_frame *fr, image *dst, const int r[4])
+{
+    relief_shade(v->rel, field_of(v, fr, FIELDS_SURFACE_HEIGHT), v->outside, v->shade);
+    size_t w, h;
+    relief_size(v->rel, &w, &h);
+    draw_grid(dst, r, v->shade, w, h, &v->map[0]);
+}
+
+static void draw_momentum(view *v, const simfile_frame *fr, image *dst, const int r[4])
+{
+    int hw = momentum_half(r[2]);
+    int a[4] = {r[0], r[1], hw, r[3]}, b[4] = {r[0] + r[2] - hw, r[1], hw, r[3]};
+    draw_grid(dst, a, field_of(v, fr, FIELDS_MOMENTUM_H), v->nx, v->ny, &v->map[0]);
+    draw_grid(dst, b, field_of(v, fr, FIELDS_MOMENTUM_Z), v->nx, v->ny, &v->map[1]);
+}
+
+/* The strip's rows: one per movie frame, at most HIST_MAX (then a row
+ * averages the frames that fall in it); drawn stretched to the panel. */
+#define HIST_MAX 4096
+static int spacetime_alloc(view *v, char *err, size_t errlen)
+{
+    size_t T = v->o.frames ? v->o.frames : 1;
+    v->hist_h = (int)(T < HIST_MAX ? T : HIST_MAX);
+    v->hist = calloc((size_t)v->hist_h * v->nx, sizeof(float));
+    v->hist_n = calloc((size_t)v->hist_h, sizeof(unsigned));
+    if (!v->hist || !v->hist_n) {
+        snprintf(err, errlen, "view spacetime: out of memory");
+        return -1;
+    }
+    return 0;
+}
+
+/* Movie frame k of T goes to row k H / T, as a running mean of its frames. */
+static void spacetime_add(view *v, const float *px_row, size_t k)
+{
+    size_t T = v->o.frames ? v->o.frames : 1, H = (size_t)v->hist_h;
+    size_t row = k * H / T < H ? k * H / T : H - 1;
+    unsigned n = ++v->hist_n[row];
+    float *dst = v->hist + row * v->nx;
+    for (size_t i = 0; i < v->nx; i++) {
+        float x = px_row ? px_row[i] : NAN;
+        dst[i] = n == 1 || isnan(dst[i]) ? x : isnan(x) ? dst[i] : dst[i] + (x - dst[i]) / n;
+    }
+}
+
+int view_accumulate(view *v, const simfile_frame *fr, size_t k, char *err, size_t errlen)
+{
+    if (v->kind != FIELDS_VIEW_SPACETIME)
+        return 0;
+    if (prepare(v, fr, err, errlen))
+        return -1;
+    spacetime_add(v, field_of(v, fr, FIELDS_SPACETIME_PX), k);
+    return 0;
+}
+
+static void draw_spacetime(view *v, const simfile_frame *fr, size_t k, image *dst, const int r[4])
+{
+    spacetime_add(v, field_of(v, fr, FIELDS_SPACETIME_PX), k);
+    uint32_t *px = image_pixels(dst);
+    ptrdiff_t st = image_stride(dst);
+    for (int y = 0; y < r[3]; y++) {
+        size_t row = (size_t)y * (size_t)v->hist_h / (size_t)r[3];
+        const float *h = v->hist + row * v->nx;
+        for (int x = 0; x < r[2]; x++) {
+            size_t i = (size_t)((x + 0.5) / r[2] * v->nx);
+            uint32_t c = v->hist_n[row] ? cmap_rgb(&v->map[0], h[i]) : PANEL_BG;
+            px[(r[1] + y) * st + r[0] + x] = c;
+        }
+    }
+}
+
+static int draw_side(view *v, const simfile_frame *fr, image *dst, const int r[4], char *err,
+                     size_t errlen)
+{
+    const float *pos, *vel;
+    size_t n = slab_of(v, fr, &pos, &vel);
+    if (vel && side_values(v, n, vel, err, errlen))
+        return -1;
+    spheres_cam cam;
+    side_window(v, &cam.x0, &cam.x1);
+    side_zrange(v, &cam.z0, &cam.z1);
+    cam.y0 = (isfinite(v->ymin) ? v->ymin : 0.0) - 1.0;
+    cam.y1 = (isfinite(v->ymax) ? v->ymax : v->info.ly) + 1.0;
+    if (glctx_resize(v->gl, r[2], r[3], err, errlen))
+        return -1;
+    double pz = isfinite(fr->plate_z) ? fr->plate_z : 0.0;
+    if (spheres_draw(v->sph, &cam, r[2], r[3], n, pos, vel ? v->vals : NULL, 0.5, &v->map[0],
+                     SIDE_BG, PLATE_RGB, pz - 1.0, pz, err, errlen))
+        return -1;
+    uint32_t *px = image_pixels(dst) + r[1] * image_stride(dst) + r[0];
+    return glctx_read(v->gl, px, image_stride(dst), err, errlen);
+}
+
+int view_draw(view *v, const simfile_frame *fr, size_t k, image *dst, int x, int y, int w,
+              int h, char *err, size_t errlen)
+{
+    int r[4];
+    if (prepare(v, fr, err, errlen))
+        return -1;
+    image_fill(dst, x, y, w, h, PANEL_BG);
+    fit(view_aspect(v), x, y, w, h, r);
+    if (r[0] < 0 || r[1] < 0 || r[0] + r[2] > image_width(dst) || r[1] + r[3] > image_height(dst)) {
+        snprintf(err, errlen, "view %s: panel outside the frame", view_name(v->kind));
+        return -1;
+    }
+    v->pps = pixels_per_sigma(v, r[2]);
+    switch (v->kind) {
+    case FIELDS_VIEW_TOP: draw_top(v, fr, dst, r); return 0;
+    case FIELDS_VIEW_HEIGHT:
+        draw_grid(dst, r, field_of(v, fr, FIELDS_MEAN_HEIGHT), v->nx, v->ny, &v->map[0]);
+        return 0;
+    case FIELDS_VIEW_MOMENTUM: draw_momentum(v, fr, dst, r); return 0;
+    case FIELDS_VIEW_SPACETIME: draw_spacetime(v, fr, k, dst, r); return 0;
+    default: return draw_side(v, fr, dst, r, err, errlen);
+    }
+}

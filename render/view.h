@@ -1,0 +1,80 @@
+/* view: one panel of a frame: top, height, side, momentum or spacetime.
+ *
+ * A view is built for one file (its simfile_info and the data bits that
+ * simfile_view_needs() chose) and works the same on stored fields and on
+ * full particle data: from particles it bins the frame with fields_compute()
+ * (engine/fields.c), exactly as the store would have.
+ *
+ * Colour ranges are fixed for the whole movie: call view_scan() on the
+ * frames (or a sample of them) first, then view_fix_range(), then
+ * view_draw() per frame. --range lo:hi replaces the scan.
+ *
+ *   top       reflectance of the surface height, ring of K lights (relief.h)
+ *   height    mean height <z> - z_p, black low, white high (paper Fig. 4)
+ *   side      the slab from the side (GL impostors), grey by |p_x| (Figs. 3, 10)
+ *   momentum  <|p_h|>(x, y) beside <p_z>(x, y) (Fig. 9)
+ *   spacetime <p_x>(x, t), x across, time down, built up frame by frame (Fig. 11)
+ */
+#ifndef RENDER_VIEW_H
+#define RENDER_VIEW_H
+
+#include <stddef.h>
+
+#include "cmap.h"
+#include "glctx.h"
+#include "image.h"
+#include "simfile.h"
+
+typedef struct view_opts {
+    int lights;          /* top: K (default 12) */
+    double elevation;    /* top: degrees (default 20) */
+    double azimuth;      /* top: azimuth of the first light, degrees from +x */
+    int smooth;          /* top: [1 2 1] passes on h (default 1) */
+    const char *cmap;    /* NULL = "grey" */
+    int has_range;       /* use lo:hi instead of the scan */
+    double lo, hi;
+    size_t frames;       /* spacetime: frames of the time axis (k = 0 .. frames-1) */
+    double x0, x1;       /* side: x window, NaN = the whole box */
+} view_opts;
+
+/* Defaults for every field of view_opts. */
+void view_opts_default(view_opts *o);
+
+typedef struct view view;
+
+/* kind: one FIELDS_VIEW_* bit. src: the data bits to read (from
+ * simfile_view_needs). gl: needed by the side view only (may be NULL otherwise). */
+view *view_create(int kind, const simfile_info *info, int src, const view_opts *o, glctx *gl,
+                  char *err, size_t errlen);
+void view_destroy(view *v);
+
+/* Parse "top" ... "spacetime" into a FIELDS_VIEW_* bit; 0 if unknown. */
+int view_parse(const char *name);
+const char *view_name(int kind);
+int view_kind(const view *v);
+int view_source(const view *v); /* SIMFILE_* bits to ask simfile_read for */
+
+/* Range pass: widen the colour range (and the side view's z range) by one frame. */
+int view_scan(view *v, const simfile_frame *fr, char *err, size_t errlen);
+/* Fix the colour maps from the scan (or --range). */
+int view_fix_range(view *v, char *err, size_t errlen);
+
+/* Natural width / height of the picture (after the scan for the side view). */
+double view_aspect(const view *v);
+
+/* Draw frame `k` of the movie into the rectangle (x, y, w, h) of dst, the
+ * data fitted at one scale in both directions and centred. */
+int view_draw(view *v, const simfile_frame *fr, size_t k, image *dst, int x, int y, int w,
+              int h, char *err, size_t errlen);
+
+/* Spacetime: add frame k to the strip without drawing (a still shows the
+ * whole history up to its frame). Other views: nothing. */
+int view_accumulate(view *v, const simfile_frame *fr, size_t k, char *err, size_t errlen);
+
+/* Pixels per sigma of the last view_draw (for a photograph at the same scale). */
+double view_pixels_per_sigma(const view *v);
+
+/* Colour bars: returns how many (1, momentum 2); fills the k-th map and label. */
+int view_legend(const view *v, int k, const cmap **m, const char **label);
+
+#endif
