@@ -1,0 +1,191 @@
+#!/usr/bin/env bash
+# Command-line tests of gransim: bad scenes give one line naming the file,
+# line, key and what is allowed, exit code 2 and no output file; the store is
+# reproducible bit for bit; a run killed with kill -9 leaves a readable file
+# of completed frames; existing files are not overwritten without --force.
+#
+# usage: test_gransim.sh GRANSIM_BINARY
+set -u
+GRANSIM=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cd "$work" || exit 1
+pass=0
+fail=0
+
+ok() { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+
+# A tiny scene that runs in well under a second.
+cat > tiny.ini <<'EOF'
+[layer]
+lx = 8
+ly = 4
+depth = 3
+[run]
+cycles = 2
+settle_cycles = 0
+[output]
+frames_per_cycle = 4
+EOF
+
+# expect_bad NAME EXPECTED_SUBSTRING [extra gransim args]: scene text on stdin.
+expect_bad() {
+    local name=$1 want=$2
+    shift 2
+    cat > "$name.ini"
+    rm -f out.h5
+    "$GRANSIM" "$name.ini" -o out.h5 --quiet "$@" > stdout.txt 2> stderr.txt
+    local rc=$?
+    local lines
+    lines=$(wc -l < stderr.txt)
+    if [ "$rc" -ne 2 ]; then
+        bad "$name: exit code $rc, expected 2 ($(cat stderr.txt))"
+    elif [ "$lines" -ne 1 ]; then
+        bad "$name: $lines lines on stderr, expected 1: $(cat stderr.txt)"
+    elif ! grep -qF -- "$want" stderr.txt; then
+        bad "$name: message lacks '$want': $(cat stderr.txt)"
+    elif [ -e out.h5 ]; then
+        bad "$name: an output file was created"
+    else
+        ok
+    fi
+}
+
+expect_bad negative_gamma "negative_gamma.ini:3: [drive] gamma = -1: must be >= 0" <<'EOF'
+; Gamma below zero
+[drive]
+gamma = -1
+EOF
+expect_bad not_a_number "not_a_number.ini:2: [layer] depth = six: not a number" <<'EOF'
+[layer]
+depth = six
+EOF
+expect_bad unknown_key "unknown_key.ini:3: [drive] gama: unknown key" <<'EOF'
+[drive]
+gamma = 7
+gama = 7
+EOF
+expect_bad unknown_section "unknown_section.ini:2: unknown section [plate]" <<'EOF'
+[plate]
+gamma = 7
+EOF
+expect_bad bad_choice "[layer] geometry = sphere: must be one of periodic|cylinder|hardsphere" <<'EOF'
+[layer]
+geometry = sphere
+EOF
+expect_bad out_of_range "[material] e0 = 1.5: must be >= 0 and <= 1" <<'EOF'
+[material]
+e0 = 1.5
+EOF
+expect_bad zero_fstar "[drive] fstar = 0: must be > 0" <<'EOF'
+[drive]
+fstar = 0
+EOF
+expect_bad cylinder_2d "geometry = cylinder needs dimension = 3" <<'EOF'
+[layer]
+dimension = 2
+geometry = cylinder
+diameter = 20
+EOF
+expect_bad cylinder_no_diameter "[layer] diameter = 0: geometry = cylinder needs a diameter >= 3" <<'EOF'
+[layer]
+geometry = cylinder
+EOF
+expect_bad thin_box "[layer] ly = 2: a periodic 3D box needs ly >= 3" <<'EOF'
+[layer]
+ly = 2
+EOF
+expect_bad bad_protocol "[drive] protocol segment \"7 until x\": until takes a cycle number" <<'EOF'
+[drive]
+protocol = 2 until 10, 7 until x
+EOF
+expect_bad backwards_protocol "cycle 5 must be after 10" <<'EOF'
+[drive]
+protocol = 2 until 10, 3 until 5, 7
+EOF
+expect_bad twice "twice.ini:3: [drive] gamma given twice" <<'EOF'
+[drive]
+gamma = 7
+gamma = 6
+EOF
+expect_bad no_section "no_section.ini:1: gamma = 7: key outside any [section]" <<'EOF'
+gamma = 7
+EOF
+expect_bad not_ini "not_ini.ini:2: not an INI line" <<'EOF'
+[drive]
+this is not a key value line
+EOF
+expect_bad bad_list "[output] store = positions,colours: must be a comma list of" <<'EOF'
+[output]
+store = positions,colours
+EOF
+expect_bad bad_set "--set drive.gamma=abc: [drive] gamma = abc: not a number" --set drive.gamma=abc <<'EOF'
+[drive]
+gamma = 7
+EOF
+expect_bad bad_set_form "--set gamma: expected section.key=value" --set gamma <<'EOF'
+EOF
+expect_bad tc_too_long "[numerics] tc = 0.5: must be below a tenth of the drive period" <<'EOF'
+[numerics]
+tc = 0.5
+EOF
+
+# Missing scene file and bad options.
+"$GRANSIM" nowhere.ini -o out.h5 2> stderr.txt; rc=$?
+if [ $rc -eq 2 ] && grep -q "nowhere.ini: cannot open scene file" stderr.txt && [ ! -e out.h5 ]; then ok; else bad "missing scene: rc=$rc $(cat stderr.txt)"; fi
+"$GRANSIM" --frobnicate 2> stderr.txt; rc=$?
+if [ $rc -eq 2 ] && grep -q "unknown option --frobnicate" stderr.txt; then ok; else bad "unknown option: rc=$rc"; fi
+"$GRANSIM" --help > help.txt; rc=$?
+if [ $rc -eq 0 ] && grep -q "rest_speed" help.txt && grep -q "frames_per_cycle" help.txt; then ok; else bad "--help"; fi
+
+# A good run, its layout, and the refusal to overwrite.
+if "$GRANSIM" tiny.ini -o a.h5 --quiet && [ -s a.h5 ]; then ok; else bad "tiny run failed"; fi
+if h5dump -a /status a.h5 | grep -q '"complete"'; then ok; else bad "status attribute is not complete"; fi
+if h5dump -H a.h5 | grep -q 'DATASET "value"' && h5dump -d /particles/grains/position/value -H a.h5 | grep -q "( 9, 96, 3 )"; then ok; else bad "position dataset shape is not (9, 96, 3)"; fi
+if h5dump -a /h5md/version a.h5 | grep -q "1, 1"; then ok; else bad "h5md version attribute"; fi
+"$GRANSIM" tiny.ini -o a.h5 --quiet 2> stderr.txt; rc=$?
+if [ $rc -eq 2 ] && grep -q "a.h5 exists" stderr.txt; then ok; else bad "overwrite refusal: rc=$rc"; fi
+if "$GRANSIM" tiny.ini -o a.h5 --quiet --force; then ok; else bad "--force"; fi
+
+# Same scene and seed: identical datasets (h5diff compares every dataset and attribute).
+"$GRANSIM" tiny.ini -o b.h5 --quiet
+if h5diff a.h5 b.h5 > diff.txt; then ok; else bad "same seed differs: $(head -5 diff.txt)"; fi
+"$GRANSIM" tiny.ini -o c.h5 --quiet --set layer.seed=2
+if ! h5diff -q a.h5 c.h5 > /dev/null 2>&1; then ok; else bad "another seed gives the same run"; fi
+
+# kill -9 in the middle of a run: the file opens and holds completed frames.
+cat > long.ini <<'EOF'
+[layer]
+lx = 20
+ly = 6
+depth = 4
+[run]
+cycles = 100000
+settle_cycles = 0
+[output]
+frames_per_cycle = 64
+EOF
+for delay in 0.7 1.3; do
+    rm -f k.h5
+    "$GRANSIM" long.ini -o k.h5 --quiet &
+    pid=$!
+    sleep $delay
+    kill -9 $pid
+    wait $pid 2> /dev/null
+    if h5dump -H k.h5 > dump.txt 2>&1 && h5dump -a /status k.h5 | grep -q '"running"'; then
+        frames=$(h5dump -H -d /particles/grains/position/time k.h5 | sed -n 's/.*SIMPLE { ( \([0-9]*\) ).*/\1/p' | head -1)
+        vals=$(h5dump -H -d /particles/grains/position/value k.h5 | sed -n 's/.*SIMPLE { ( \([0-9]*\), .*/\1/p' | head -1)
+        if [ -n "$frames" ] && [ "$frames" -ge 1 ] && [ "$frames" = "$vals" ] &&
+            h5dump -d /particles/grains/position/value -s "$((frames - 1)),0,0" -c 1,1,3 k.h5 > /dev/null; then
+            ok
+        else
+            bad "killed run after ${delay}s: frames=$frames values=$vals"
+        fi
+    else
+        bad "killed run after ${delay}s: file unreadable: $(head -3 dump.txt)"
+    fi
+done
+
+echo "$pass passed, $fail failed"
+[ "$fail" -eq 0 ]
