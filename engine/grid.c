@@ -49,6 +49,31 @@ grid *grid_create(size_t n, const double lo[3], const double len[3], const int p
         g->head[c] = -1;
     for (size_t i = 0; i < n; i++)
         g->cell[i] = -1;
+    /* Interior cells (no wrap, no end within one cell) see their neighbours at
+     * fixed index offsets: the scan needs no division and no shift. */
+    g->edge = malloc(g->ncells);
+    if (!g->edge) {
+        snprintf(err, errlen, "out of memory for %zu cells", g->ncells);
+        grid_destroy(g);
+        return NULL;
+    }
+    for (size_t c = 0; c < g->ncells; c++) {
+        int cc[3];
+        grid_coords(g, (int)c, cc);
+        int e = 0;
+        for (int d = 0; d < 3; d++)
+            if (g->nc[d] > 1 && (cc[d] == 0 || cc[d] == g->nc[d] - 1))
+                e = 1;
+        g->edge[c] = (unsigned char)e;
+    }
+    g->nnb = 0;
+    for (int dz = -1; dz <= 1; dz++)
+        for (int dy = -1; dy <= 1; dy++)
+            for (int dx = -1; dx <= 1; dx++) {
+                if ((g->nc[0] == 1 && dx) || (g->nc[1] == 1 && dy) || (g->nc[2] == 1 && dz))
+                    continue;
+                g->off[g->nnb++] = (dz * g->nc[1] + dy) * g->nc[0] + dx;
+            }
     return g;
 }
 
@@ -60,6 +85,7 @@ void grid_destroy(grid *g)
     free(g->next);
     free(g->prev);
     free(g->cell);
+    free(g->edge);
     free(g);
 }
 
@@ -117,6 +143,13 @@ void grid_remove(grid *g, int i)
 
 int grid_neighbours(const grid *g, int cell, grid_nb out[27])
 {
+    if (!g->edge[cell]) {
+        for (int k = 0; k < g->nnb; k++) {
+            out[k].cell = cell + g->off[k];
+            out[k].shift[0] = out[k].shift[1] = out[k].shift[2] = 0.0;
+        }
+        return g->nnb;
+    }
     int c[3];
     grid_coords(g, cell, c);
     int lo[3], hi[3];

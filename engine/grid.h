@@ -20,6 +20,8 @@ typedef struct grid {
     int *next, *prev;   /* doubly linked cell lists */
     int *cell;          /* cell of each grain */
     size_t ncells, n;
+    unsigned char *edge;/* 1 for cells whose neighbours wrap or end */
+    int nnb, off[27];   /* neighbour index offsets of an interior cell */
 } grid;
 
 typedef struct grid_nb {

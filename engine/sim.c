@@ -376,18 +376,31 @@ static void predict(sim *s, int i)
             e.type = EV_NONE;
         }
     }
+    const grid *gr = s->gr;
+    int cell = gr->cell[i];
     grid_nb nb[27];
-    int nn = grid_neighbours(s->gr, s->gr->cell[i], nb);
+    int nn;
+    if (gr->edge[cell]) {
+        nn = grid_neighbours(gr, cell, nb);
+    } else { /* interior cell: fixed offsets, no shift (the common case) */
+        nn = gr->nnb;
+        for (int k = 0; k < nn; k++)
+            nb[k].cell = cell + gr->off[k];
+    }
+    static const double noshift[3] = {0.0, 0.0, 0.0};
     for (int k = 0; k < nn; k++) {
-        for (int j = s->gr->head[nb[k].cell]; j >= 0; j = s->gr->next[j]) {
+        const double *sh = gr->edge[cell] ? nb[k].shift : noshift;
+        for (int j = gr->head[nb[k].cell]; j >= 0; j = gr->next[j]) {
             if (j == i)
                 continue;
             const grain *b = &s->p[j];
             double t;
             if (b->state == q->state)
-                t = scan_pair(s, q, b, nb[k].shift);
+                t = scan_pair(s, q, b, sh);
             else
                 t = predict_pair(s, i, j, fmax(e.t, s->ev[j].t));
+            if (t == HUGE_VAL) /* most pairs: separating or missing */
+                continue;
             if (t < e.t) {
                 e.t = t;
                 e.type = EV_PAIR;
