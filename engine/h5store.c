@@ -21,7 +21,13 @@ typedef struct series {
     hid_t memtype;
     const void *data;   /* set per frame */
     size_t elsize, nel;
+    int kind;           /* SER_* (what h5s_usage_get counts it as) */
+    int32_t ival;       /* value of an int32 count series for the next frame */
 } series;
+
+/* What a series is, for h5s_usage_get: particle arrays, view fields (and the
+ * slab), or the per-frame scalars every run stores. */
+enum { SER_OTHER = 0, SER_PARTICLES, SER_FIELD };
 
 struct h5s {
     hid_t file;
@@ -33,7 +39,7 @@ struct h5s {
     int ev_id[SIM_NCOUNTERS];
     int nfield_first;   /* series ids from here on are fields */
     int64_t T;
-    uint64_t bytes;
+    h5s_usage use;
     int compress;
 };
 
@@ -149,9 +155,14 @@ static int add_series(h5s *h, const char *gpath, hid_t ftype, hid_t memtype, siz
     }
     s->memtype = memtype;
     s->elsize = elsize;
-    /* Large frames get a chunk each; small series share chunks of 256 frames. */
-    hsize_t ct = s->nel * elsize >= 4096 ? 1 : 256;
-    s->value = make_ext(g, "value", ftype, rank, dims, ct, s->nel * elsize >= 4096 ? compress : 0);
+    /* Frames of 4 kB or more get a chunk each; smaller ones share chunks of
+     * about 8 kB (at most 256 frames): a chunk is allocated whole at its
+     * first frame, so a 256-frame chunk of a 320-byte height field would
+     * cost 80 kB in a short run, and one-frame chunks of scalars would
+     * cost more in chunk index than in data. */
+    size_t fb = s->nel * elsize;
+    hsize_t ct = fb >= 4096 ? 1 : 8192 / fb > 256 ? 256 : 8192 / fb;
+    s->value = make_ext(g, "value", ftype, rank, dims, ct, ct * fb >= 4096 ? compress : 0);
     s->step = s->time = -1;
     int ok = s->value >= 0;
     if (ok && clock_of < 0) {
@@ -307,6 +318,7 @@ h5s *h5s_create(const char *path, int force, const scene *sc, const h5s_geom *ge
             h5s_close(h, 0, NULL, 0);
             return NULL;
         }
+        h->s[*ps[k].id].kind = SER_PARTICLES;
         if (clock < 0)
             clock = *ps[k].id;
     }
@@ -347,27 +359,19 @@ h5s *h5s_create(const char *path, int force, const scene *sc, const h5s_geom *ge
     return h;
 }
 
-int h5s_add_field(h5s *h, const char *name, int rank, const size_t *dims, const double cell[2],
-                  const double origin[2], char *err, size_t errlen)
+/* Group name of a field: /observables/<name>, or `name` itself when it
+ * starts with '/'. */
+static void field_group(const char *name, char *g, size_t glen)
 {
-    if (h->T > 0 || rank > MAX_RANK) {
-        snprintf(err, errlen, "%s: field %s declared too late or of rank %d", h->path, name, rank);
-        return -1;
-    }
-    char g[256];
     if (name[0] == '/')
-        snprintf(g, sizeof g, "%s", name);
+        snprintf(g, glen, "%s", name);
     else
-        snprintf(g, sizeof g, "/observables/%s", name);
-    hsize_t hd[MAX_RANK];
-    for (int k = 0; k < rank; k++)
-        hd[k] = dims[k];
-    int id = add_series(h, g, H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, sizeof(float), rank, hd, h->pz_id,
-                        h->compress);
-    if (id < 0) {
-        fail(err, errlen, h->path, g);
-        return -1;
-    }
+        snprintf(g, glen, "/observables/%s", name);
+}
+
+static int set_grid_attrs(h5s *h, const char *g, const double cell[2], const double origin[2],
+                          char *err, size_t errlen)
+{
     hid_t grp = H5Gopen2(h->file, g, H5P_DEFAULT);
     int bad = grp < 0;
     if (!bad && cell)
@@ -376,18 +380,67 @@ int h5s_add_field(h5s *h, const char *name, int rank, const size_t *dims, const 
         bad |= attr_num(grp, "origin", H5T_NATIVE_DOUBLE, origin, 2);
     if (grp >= 0)
         H5Gclose(grp);
-    if (bad) {
+    return bad ? fail(err, errlen, h->path, g) : 0;
+}
+
+int h5s_add_field(h5s *h, const char *name, int rank, const size_t *dims, const double cell[2],
+                  const double origin[2], char *err, size_t errlen)
+{
+    char g[256];
+    field_group(name, g, sizeof g);
+    if (h->T > 0 || rank < 0 || rank > MAX_RANK) {
+        snprintf(err, errlen, "%s: field %s declared after the first frame or of rank %d",
+                 h->path, g, rank);
+        return -1;
+    }
+    hsize_t hd[MAX_RANK];
+    for (int k = 0; k < rank; k++)
+        hd[k] = dims[k];
+    /* Fields share the observables' clock (hard links to plate_position's). */
+    int id = add_series(h, g, H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, sizeof(float), rank, hd, h->pz_id,
+                        h->compress);
+    if (id < 0) {
         fail(err, errlen, h->path, g);
         return -1;
     }
+    h->s[id].kind = SER_FIELD;
+    if (set_grid_attrs(h, g, cell, origin, err, errlen))
+        return -1;
+    return id;
+}
+
+int h5s_add_count(h5s *h, const char *name, char *err, size_t errlen)
+{
+    char g[256];
+    field_group(name, g, sizeof g);
+    if (h->T > 0) {
+        snprintf(err, errlen, "%s: count %s declared after the first frame", h->path, g);
+        return -1;
+    }
+    int id = add_series(h, g, H5T_STD_I32LE, H5T_NATIVE_INT32, sizeof(int32_t), 0, NULL, h->pz_id,
+                        0);
+    if (id < 0) {
+        fail(err, errlen, h->path, g);
+        return -1;
+    }
+    h->s[id].kind = SER_FIELD;
     return id;
 }
 
 int h5s_set_field(h5s *h, int id, const float *data)
 {
-    if (id < h->nfield_first || id >= h->ns)
+    if (id < h->nfield_first || id >= h->ns || h->s[id].memtype != H5T_NATIVE_FLOAT || !data)
         return 1;
     h->s[id].data = data;
+    return 0;
+}
+
+int h5s_set_count(h5s *h, int id, int32_t value)
+{
+    if (id < h->nfield_first || id >= h->ns || h->s[id].memtype != H5T_NATIVE_INT32)
+        return 1;
+    h->s[id].ival = value;
+    h->s[id].data = &h->s[id].ival;
     return 0;
 }
 
@@ -434,15 +487,23 @@ int h5s_write_frame(h5s *h, const sim_frame *fr, char *err, size_t errlen)
                      (long long)fr->index);
             return 1;
         }
+        uint64_t b = s->nel * s->elsize;
         if (s->step >= 0) {
             int64_t step = fr->step;
             if (append(h, s->step, 0, NULL, H5T_NATIVE_INT64, &step) ||
                 append(h, s->time, 0, NULL, H5T_NATIVE_DOUBLE, &fr->time))
                 return fail(err, errlen, h->path, "a frame's clock");
+            b += sizeof(int64_t) + sizeof(double);
         }
         if (append(h, s->value, s->rank, s->dims, s->memtype, s->data))
             return fail(err, errlen, h->path, "a frame");
-        h->bytes += s->nel * s->elsize;
+        h->use.total += b;
+        if (s->kind == SER_PARTICLES)
+            h->use.particles += b;
+        else if (s->kind == SER_FIELD)
+            h->use.fields += b;
+        else
+            h->use.other += b;
         s->data = NULL;
     }
     h->T++;
@@ -453,7 +514,8 @@ int h5s_write_frame(h5s *h, const sim_frame *fr, char *err, size_t errlen)
 }
 
 int64_t h5s_frames(const h5s *h) { return h->T; }
-uint64_t h5s_bytes(const h5s *h) { return h->bytes; }
+uint64_t h5s_bytes(const h5s *h) { return h->use.total; }
+void h5s_usage_get(const h5s *h, h5s_usage *u) { *u = h->use; }
 
 int h5s_close(h5s *h, int complete, char *err, size_t errlen)
 {

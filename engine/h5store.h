@@ -25,7 +25,10 @@ typedef struct h5s_geom {
 
 /* Create `path` (refused if it exists, unless force). Writes /h5md,
  * /parameters and the box, and declares the particle series the scene's
- * [output] store asks for. */
+ * [output] store asks for (none for store = none). The fields of the
+ * scene's [output] views are the caller's to declare (h5s_add_field,
+ * h5s_add_count) from engine/fields.c, before the first frame: gransim
+ * does it at that frame, when the slab's size is known. */
 h5s *h5s_create(const char *path, int force, const scene *sc, const h5s_geom *g,
                 char *err, size_t errlen);
 
@@ -35,15 +38,34 @@ h5s *h5s_create(const char *path, int force, const scene *sc, const h5s_geom *g,
  * before the first frame. */
 int h5s_add_field(h5s *h, const char *name, int rank, const size_t *dims, const double cell[2],
                   const double origin[2], char *err, size_t errlen);
-/* Data of field `id` for the frame about to be written by h5s_write_frame. */
+/* Declare an int32 scalar series /observables/<name> (or a root path), e.g.
+ * the slab's grain count. Returns its id (>= 0) or -1. Call before the first
+ * frame. */
+int h5s_add_count(h5s *h, const char *name, char *err, size_t errlen);
+/* Data of field `id` (count `id`) for the frame about to be written by
+ * h5s_write_frame; the field's data must stay valid until then. Every
+ * declared field needs its data for every frame. Returns 0, or 1 for an id
+ * that is not a field (count) of this store. */
 int h5s_set_field(h5s *h, int id, const float *data);
+int h5s_set_count(h5s *h, int id, int32_t value);
 
 /* Append one frame: particle series, plate, Gamma, phase, counters, fields. */
 int h5s_write_frame(h5s *h, const sim_frame *fr, char *err, size_t errlen);
 
 int64_t h5s_frames(const h5s *h);
-/* Bytes of data written so far (values only, for reporting). */
+/* Bytes of data written so far: every value and every clock (step, time)
+ * appended, as the data type stores them (before compression; HDF5's own
+ * metadata, the header and /parameters are not counted). */
 uint64_t h5s_bytes(const h5s *h);
+
+/* The same bytes by kind: particle series (/particles/grains/position,
+ * velocity, angular_velocity), view fields (h5s_add_field / h5s_add_count,
+ * e.g. the slab), and the per-frame scalars every run stores (plate, Gamma,
+ * phase, cycle, event counters). total = particles + fields + other. */
+typedef struct h5s_usage {
+    uint64_t total, particles, fields, other;
+} h5s_usage;
+void h5s_usage_get(const h5s *h, h5s_usage *u);
 
 /* Close; complete = 1 marks the run finished. Returns 0 or 1 with err. */
 int h5s_close(h5s *h, int complete, char *err, size_t errlen);

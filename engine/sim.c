@@ -8,9 +8,12 @@
  * The calendar holds one entry per grain, its earliest predicted event.
  * A pair entry remembers the partner's event counter; when the partner has
  * had an event since, the entry is stale and the grain is predicted anew
- * when it comes up. When predicting grain i finds a pair time with j earlier
- * than j's own entry, j's entry is replaced too, so the earliest event of the
- * whole system is always at the top. */
+ * when it comes up. The system's next event is always at the top: of its two
+ * grains, the one predicted last saw both current states, so its entry is
+ * that event or an earlier one, which either runs or, stale, makes it predict
+ * again. (Writing pair times into the partner's entry as well, as some codes
+ * do, is not needed for this and cost 30% more time in stale entries.)
+ */
 #include "sim.h"
 
 #include <math.h>
@@ -399,17 +402,11 @@ static void predict(sim *s, int i)
                 t = scan_pair(s, q, b, sh);
             else
                 t = predict_pair(s, i, j, fmax(e.t, s->ev[j].t));
-            if (t == HUGE_VAL) /* most pairs: separating or missing */
-                continue;
             if (t < e.t) {
                 e.t = t;
                 e.type = EV_PAIR;
                 e.partner = j;
                 e.pcount = b->count;
-            }
-            if (t < s->ev[j].t) {
-                event ej = {t, EV_PAIR, i, q->count, 0, 0};
-                schedule(s, j, &ej);
             }
         }
     }

@@ -347,9 +347,15 @@ static void read_params(simfile *f)
     in->fstar = attr_double(h, "/parameters/drive", "fstar", NAN);
     in->period = attr_double(h, "/parameters/drive", "period", NAN);
     in->depth = attr_double(h, "/parameters/layer", "depth", NAN);
-    double np = attr_double(h, "/parameters/layer", "particles", NAN);
-    /* the arrays' own length wins: it is what is drawn */
-    in->particles = in->n > 0 ? in->n : np > 0 ? (size_t)np : 0;
+    /* Grain count: the arrays' own length when the file has them (it is what
+     * is drawn), else particles_actual, the count gransim created. The
+     * `particles` attribute is the scene key, a count only in hardsphere
+     * scenes (elsewhere it holds its default, 4000), so it is the last resort
+     * there alone. */
+    double na = attr_double(h, "/parameters/layer", "particles_actual", NAN);
+    double np = !strcmp(geom, "hardsphere")
+                    ? attr_double(h, "/parameters/layer", "particles", NAN) : NAN;
+    in->particles = in->n > 0 ? in->n : na > 0 ? (size_t)na : np > 0 ? (size_t)np : 0;
     char st[32];
     attr_string(h, "/", "status", st, sizeof st);
     in->complete = !strcmp(st, "complete");
@@ -671,9 +677,14 @@ int simfile_view_needs(const simfile *f, int view, char *err, size_t errlen)
         snprintf(err, errlen, "unknown view %d", view);
         return 0;
     }
+    /* Name the scene keys that would have stored it: the view's own fields
+     * are the small way, full particles the big one. */
+    int vel = view != FIELDS_VIEW_TOP && view != FIELDS_VIEW_HEIGHT;
     char have[256];
     simfile_describe(f, have, sizeof have);
-    snprintf(err, errlen, "view %s needs %s; %s stores only %s (scene [output] store / views)",
-             view_name(view), need, f->path, have);
+    snprintf(err, errlen,
+             "view %s needs %s; %s stores only %s (run the scene with [output] views = %s, "
+             "or store = positions%s)",
+             view_name(view), need, f->path, have, view_name(view), vel ? ",velocities" : "");
     return 0;
 }

@@ -55,6 +55,7 @@ void view_opts_default(view_opts *o)
     o->cmap = NULL;
     o->frames = 1;
     o->x0 = o->x1 = NAN;
+    o->z0 = o->z1 = NAN;
 }
 
 static const char *const names[] = {"top", "height", "side", "momentum", "spacetime"};
@@ -468,6 +469,11 @@ static void side_window(const view *v, double *x0, double *x1)
 /* Side view z range: from below the lowest plate to above the highest grain. */
 static void side_zrange(const view *v, double *z0, double *z1)
 {
+    if (isfinite(v->o.z0) && isfinite(v->o.z1) && v->o.z1 > v->o.z0) {
+        *z0 = v->o.z0;
+        *z1 = v->o.z1;
+        return;
+    }
     *z0 = v->zmin - 1.5;
     *z1 = v->zmax + 0.5;
 }

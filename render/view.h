@@ -35,6 +35,7 @@ typedef struct view_opts {
     double lo, hi;
     size_t frames;       /* spacetime: frames of the time axis (k = 0 .. frames-1) */
     double x0, x1;       /* side: x window, NaN = the whole box */
+    double z0, z1;       /* side: z range shown, NaN = from the scan (in-situ has none) */
 } view_opts;
 
 /* Defaults for every field of view_opts. */

@@ -1,6 +1,14 @@
-/* gransim: run a scene and write sim.h5.
+/* gransim: run a scene and write sim.h5, or render a movie while it runs.
  *
  *   gransim [SCENE] [-o sim.h5] [--set section.key=value]... [--force] [--quiet]
+ *   gransim [SCENE] --movie movie.mp4 [--view V | --layout V1,V2] [--size WxH]
+ *           [--fps N] [--crf N] [--range LO:HI]...     (in-situ: no sim.h5 unless -o)
+ *
+ * The store holds what the scene's [output] store and views ask for: the
+ * particle series of `store`, and for each view only its fields (computed
+ * by engine/fields.c): a height grid, a slab of grains, a space-time strip.
+ * The in-situ movie uses the render library (built with -Drender=true,
+ * GS_HAVE_RENDER) on the frames the engine hands over, with no store at all.
  *
  * Exit codes: 0 done, 1 the run failed, 2 bad input (arguments or scene). */
 #include <math.h>
@@ -10,10 +18,17 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "fields.h"
 #include "h5store.h"
 #include "progress.h"
 #include "scene.h"
 #include "sim.h"
+
+#ifdef GS_HAVE_RENDER
+#include <libavutil/log.h>
+
+#include "insitu.h"
+#endif
 
 #ifndef GS_SOURCE_ROOT
 #define GS_SOURCE_ROOT "."
@@ -23,6 +38,7 @@
 #endif
 
 #define MAX_SETS 128
+#define MAX_PANELS 4
 
 typedef struct opts {
     const char *scene;
@@ -30,22 +46,41 @@ typedef struct opts {
     const char *sets[MAX_SETS];
     int nset;
     int force, quiet;
+    /* in-situ movie */
+    const char *movie;
+    int views[MAX_PANELS], nview;
+    int w, h, fps, crf;
+    double lo[MAX_PANELS], hi[MAX_PANELS];
+    int nrange;
 } opts;
 
 static void usage(FILE *f)
 {
     fprintf(f,
             "usage: gransim [SCENE] [-o FILE] [--set section.key=value]... [--force] [--quiet]\n"
+            "       gransim [SCENE] --movie FILE.mp4 [--view V | --layout V1,V2] [options]\n"
             "\n"
             "Event-driven simulation of a vertically shaken granular layer (inelastic,\n"
             "frictional hard spheres; exact event times, no time step). Writes the run in\n"
             "the H5MD layout (docs/FORMAT.md). With no SCENE, runs assets/scenes/default.ini.\n"
             "\n"
-            "  -o FILE          output file (default: the scene's [output] file, sim.h5)\n"
+            "  -o FILE          output file (default: the scene's [output] file, sim.h5;\n"
+            "                   with --movie, no file unless -o is given)\n"
             "  --set S.K=V      override one scene key, e.g. --set drive.gamma=6.5\n"
             "  --force          overwrite an existing output file\n"
             "  --quiet          no progress bar and no summary\n"
             "  --help           this text\n"
+            "\n"
+            "In-situ movie (rendered while the run simulates, docs/RENDER.md):\n"
+            "  --movie FILE.mp4 the movie, one frame per output frame\n"
+            "  --view V         top | height | side | momentum | spacetime (default: the\n"
+            "                   scene's first [output] view, else side in 2-D, else top)\n"
+            "  --layout V1,V2   up to 4 panels side by side\n"
+            "  --size WxH       frame size, even (default from the views)\n"
+            "  --fps N          frames per second (25)\n"
+            "  --crf N          x264 quality 0..51 (20)\n"
+            "  --range LO:HI    fixed colour range, once for all panels or once per panel\n"
+            "                   (default: fixed from the drive and the depth, see RENDER.md)\n"
             "\n"
             "Units: grain diameter = mass = g = 1; time in sqrt(sigma/g).\n"
             "Scene keys (INI sections), with defaults:\n");
@@ -63,10 +98,133 @@ static void usage(FILE *f)
     fprintf(f, "\nExit codes: 0 done, 1 the run failed, 2 bad arguments or scene.\n");
 }
 
+/* View names as in [output] views and granrender --view (FIELDS_VIEW_* bits). */
+static int view_bit(const char *name)
+{
+    static const char *const names[] = {"top", "height", "side", "momentum", "spacetime"};
+    for (int k = 0; k < 5; k++)
+        if (!strcmp(name, names[k]))
+            return 1 << k;
+    return 0;
+}
+
+static int parse_views(opts *o, const char *opt, const char *list)
+{
+    char buf[256];
+    snprintf(buf, sizeof buf, "%s", list);
+    o->nview = 0;
+    for (char *tok = strtok(buf, ","); tok; tok = strtok(NULL, ",")) {
+        int v = view_bit(tok);
+        if (!v || o->nview == MAX_PANELS || (!strcmp(opt, "--view") && o->nview == 1)) {
+            fprintf(stderr, "gransim: %s %s: %s (top, height, side, momentum, spacetime%s)\n", opt,
+                    list, v ? "too many views" : "unknown view",
+                    strcmp(opt, "--view") ? "; up to 4" : "");
+            return 2;
+        }
+        o->views[o->nview++] = v;
+    }
+    if (!o->nview) {
+        fprintf(stderr, "gransim: %s needs a view name\n", opt);
+        return 2;
+    }
+    return 0;
+}
+
+static int parse_int_opt(const char *opt, const char *v, long lo, long hi, int *out)
+{
+    char *end;
+    long x = strtol(v, &end, 10);
+    if (end == v || *end || x < lo || x > hi) {
+        fprintf(stderr, "gransim: %s %s: expected an integer in %ld..%ld\n", opt, v, lo, hi);
+        return 2;
+    }
+    *out = (int)x;
+    return 0;
+}
+
+static int is_movie_option(const char *a)
+{
+    static const char *const names[] = {"--movie", "--view", "--layout", "--size",
+                                        "--fps",   "--crf",  "--range"};
+    for (size_t k = 0; k < sizeof names / sizeof names[0]; k++)
+        if (!strcmp(a, names[k]))
+            return 1;
+    return 0;
+}
+
+/* One movie option (is_movie_option) with its value; returns 0 or 2. */
+static int movie_option(opts *o, const char *a, const char *v)
+{
+    if (!strcmp(a, "--movie")) {
+        size_t l = strlen(v);
+        if (l < 5 || strcmp(v + l - 4, ".mp4")) {
+            fprintf(stderr, "gransim: --movie %s: the movie file must end in .mp4\n", v);
+            return 2;
+        }
+        o->movie = v;
+        return 0;
+    }
+    if (!strcmp(a, "--view") || !strcmp(a, "--layout"))
+        return parse_views(o, a, v);
+    if (!strcmp(a, "--size")) {
+        char tail;
+        if (sscanf(v, "%dx%d%c", &o->w, &o->h, &tail) != 2 || o->w < 32 || o->h < 32 ||
+            o->w > 8192 || o->h > 8192 || (o->w | o->h) & 1) {
+            fprintf(stderr, "gransim: --size %s: expected WxH, even, 32..8192\n", v);
+            return 2;
+        }
+        return 0;
+    }
+    if (!strcmp(a, "--fps"))
+        return parse_int_opt(a, v, 1, 240, &o->fps);
+    if (!strcmp(a, "--crf"))
+        return parse_int_opt(a, v, 0, 51, &o->crf);
+    if (!strcmp(a, "--range")) {
+        char *end;
+        double lo = strtod(v, &end), hi = NAN;
+        if (*end == ':')
+            hi = strtod(end + 1, &end);
+        if (o->nrange == MAX_PANELS || *end || !isfinite(lo) || !isfinite(hi) || !(hi > lo)) {
+            fprintf(stderr, "gransim: --range %s: expected LO:HI with LO < HI, at most %d\n", v,
+                    MAX_PANELS);
+            return 2;
+        }
+        o->lo[o->nrange] = lo;
+        o->hi[o->nrange++] = hi;
+        return 0;
+    }
+    return 2;
+}
+
+static int check_movie_args(const opts *o)
+{
+    if (!o->movie && (o->nview || o->w || o->fps || o->crf >= 0 || o->nrange)) {
+        fprintf(stderr, "gransim: --view, --layout, --size, --fps, --crf and --range go with "
+                        "--movie FILE.mp4\n");
+        return 2;
+    }
+    if (o->nrange > 1 && o->nview && o->nrange != o->nview) {
+        fprintf(stderr, "gransim: give one --range for every panel, or one for all\n");
+        return 2;
+    }
+    return 0;
+}
+
 static int parse_args(int argc, char **argv, opts *o)
 {
+    o->crf = -1;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
+        if (is_movie_option(a)) {
+            if (++i == argc) {
+                fprintf(stderr, "gransim: %s needs a value\n", a);
+                return 2;
+            }
+            int rc = movie_option(o, a, argv[i]);
+            if (rc)
+                return rc;
+            continue;
+        }
         if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
             usage(stdout);
             exit(0);
@@ -106,7 +264,7 @@ static int parse_args(int argc, char **argv, opts *o)
             o->scene = a;
         }
     }
-    return 0;
+    return check_movie_args(o);
 }
 
 static const char *default_scene(void)
@@ -120,8 +278,25 @@ static const char *default_scene(void)
     return cand[0];
 }
 
+/* The view fields of the scene's [output] views, written beside (or instead
+ * of) the particle series. The series are declared at the first frame: the
+ * slab's row count is fixed by that frame's slab population (FORMAT.md). */
+typedef struct viewstore {
+    fields *f;
+    int id[FIELDS_COUNT];   /* h5s series of each computed field, -1 none */
+    int count_id;           /* /particles/grains/slab/count */
+    int declared;
+    size_t dropped_max;     /* most slab grains left out at one frame */
+} viewstore;
+
 typedef struct runstate {
-    h5s *store;
+    h5s *store;             /* NULL: no file (in-situ movie only) */
+    viewstore vs;
+#ifdef GS_HAVE_RENDER
+    insitu *movie;
+#endif
+    double movie_wall;      /* seconds spent drawing and encoding */
+    double movie_cpu;       /* CPU seconds of those calls (all threads) */
     progress *bar;
     double cycles;
     double wall0;
@@ -134,10 +309,112 @@ static double wall_s(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+/* Field grid of the scene (FORMAT.md, "View fields"). */
+static fields_geom scene_fields_geom(const scene *sc)
+{
+    int cyl = sc->geometry == SCENE_CYLINDER;
+    fields_geom g = {.dimension = sc->dimension, .cylinder = cyl,
+                     .lx = cyl ? sc->diameter : sc->lx, .ly = cyl ? sc->diameter : sc->ly,
+                     .cell = sc->field_cell, .slab_y = sc->slab_y,
+                     .slab_width = sc->slab_width, .slab_max = 0};
+    return g;
+}
+
+/* A slab that spans the whole box in y holds every grain: size it n rows
+ * exactly, not fields' 1.5 x the first frame (room for grains drifting in). */
+static int slab_is_all(const scene *sc)
+{
+    double lo = sc->geometry == SCENE_CYLINDER ? -0.5 * sc->diameter : 0.0;
+    double hi = lo + (sc->geometry == SCENE_CYLINDER ? sc->diameter : sc->ly);
+    return sc->dimension == 2 || sc->slab_width <= 0.0 ||
+           (sc->slab_y - 0.5 * sc->slab_width < lo && sc->slab_y + 0.5 * sc->slab_width > hi);
+}
+
+/* Series path of field w: grids and the strip under /observables, the slab
+ * under /particles/grains (FORMAT.md). */
+static void field_path(int w, char *out, size_t outlen)
+{
+    if (w >= FIELDS_SLAB_POSITION)
+        snprintf(out, outlen, "/particles/grains/%s", fields_name(w));
+    else
+        snprintf(out, outlen, "%s", fields_name(w));
+}
+
+static int declare_fields(runstate *rs, char *err, size_t errlen)
+{
+    viewstore *vs = &rs->vs;
+    double cell[2], origin[2];
+    fields_grid(vs->f, NULL, NULL, cell, origin);
+    for (int w = 0; w < FIELDS_COUNT; w++) {
+        size_t dims[3];
+        vs->id[w] = -1;
+        if (!fields_get(vs->f, w, dims))
+            continue;
+        int rank = dims[1] ? 2 : 1;
+        char path[96];
+        field_path(w, path, sizeof path);
+        int slab = w >= FIELDS_SLAB_POSITION;
+        vs->id[w] = h5s_add_field(rs->store, path, rank, dims, slab ? NULL : cell,
+                                  slab ? NULL : origin, err, errlen);
+        if (vs->id[w] < 0)
+            return 1;
+    }
+    vs->count_id = -1;
+    if (vs->id[FIELDS_SLAB_POSITION] >= 0) {
+        vs->count_id = h5s_add_count(rs->store, "/particles/grains/slab/count", err, errlen);
+        if (vs->count_id < 0)
+            return 1;
+    }
+    vs->declared = 1;
+    return 0;
+}
+
+static int store_fields(runstate *rs, const sim_frame *fr, char *err, size_t errlen)
+{
+    viewstore *vs = &rs->vs;
+    if (fields_compute(vs->f, fr->n, fr->pos, fr->vel, fr->plate_z)) {
+        snprintf(err, errlen, "frame %lld: %s", (long long)fr->index, fields_error(vs->f));
+        return 1;
+    }
+    if (!vs->declared && declare_fields(rs, err, errlen))
+        return 1;
+    for (int w = 0; w < FIELDS_COUNT; w++)
+        if (vs->id[w] >= 0)
+            h5s_set_field(rs->store, vs->id[w], fields_get(vs->f, w, NULL));
+    if (vs->count_id >= 0)
+        h5s_set_count(rs->store, vs->count_id, (int32_t)fields_slab_count(vs->f));
+    if (fields_slab_dropped(vs->f) > vs->dropped_max)
+        vs->dropped_max = fields_slab_dropped(vs->f);
+    return 0;
+}
+
+#ifdef GS_HAVE_RENDER
+static int movie_frame(runstate *rs, const sim_frame *fr, char *err, size_t errlen)
+{
+    simfile_frame mf = {.index = (size_t)fr->index, .time = fr->time, .cycle = fr->cycle,
+                        .phase = fr->phase, .gamma = fr->gamma, .plate_z = fr->plate_z,
+                        .n = fr->n, .pos = fr->pos, .vel = fr->vel};
+    double t0 = wall_s();
+    clock_t c0 = clock();
+    int rc = insitu_frame(rs->movie, &mf, err, errlen);
+    rs->movie_cpu += (double)(clock() - c0) / CLOCKS_PER_SEC;
+    rs->movie_wall += wall_s() - t0;
+    return rc ? 1 : 0;
+}
+#endif
+
 static int on_frame(void *user, const sim_frame *fr, char *err, size_t errlen)
 {
     runstate *rs = user;
-    return h5s_write_frame(rs->store, fr, err, errlen);
+    if (rs->store && rs->vs.f && store_fields(rs, fr, err, errlen))
+        return 1;
+    if (rs->store && h5s_write_frame(rs->store, fr, err, errlen))
+        return 1;
+#ifdef GS_HAVE_RENDER
+    if (rs->movie && movie_frame(rs, fr, err, errlen))
+        return 1;
+#endif
+    return 0;
 }
 
 static void on_progress(void *user, double done, double cycles, const sim_counters *c)
@@ -150,12 +427,184 @@ static void on_progress(void *user, double done, double cycles, const sim_counte
     progress_update(rs->bar, done, extra);
 }
 
+static void store_geometry(const scene *sc, size_t n, h5s_geom *geo)
+{
+    *geo = (h5s_geom){.n = n, .frequency = scene_frequency(sc), .period = scene_period(sc)};
+    if (sc->geometry == SCENE_CYLINDER) {
+        geo->edges[0] = geo->edges[1] = sc->diameter;
+        geo->boundary[0] = geo->boundary[1] = geo->boundary[2] = "none";
+    } else if (sc->geometry == SCENE_HARDSPHERE) {
+        double L = cbrt((double)n * 3.14159265358979323846 / 6.0 / sc->packing);
+        geo->edges[0] = geo->edges[1] = geo->edges[2] = L;
+        geo->boundary[0] = geo->boundary[1] = geo->boundary[2] = "periodic";
+        geo->frequency = geo->period = 1.0;
+    } else {
+        geo->edges[0] = sc->lx;
+        geo->edges[1] = sc->dimension == 3 ? sc->ly : 0.0;
+        geo->boundary[0] = "periodic";
+        geo->boundary[1] = sc->dimension == 3 ? "periodic" : "none";
+        geo->boundary[2] = "none";
+    }
+}
+
+/* Open sim.h5 and the binning of the scene's views. Returns 0, 1 or 2. */
+static int open_store(runstate *rs, const scene *sc, const char *out, int force, size_t n,
+                      char *err, size_t errlen)
+{
+    if (sc->views && sc->geometry == SCENE_HARDSPHERE) {
+        snprintf(err, errlen, "%s: [output] views: a hardsphere scene has no plate and no layer "
+                 "to view; set views = none", sc->path[0] ? sc->path : "scene");
+        return 2;
+    }
+    rs->vs.f = NULL;
+    if (sc->views) {
+        fields_geom fg = scene_fields_geom(sc);
+        if (slab_is_all(sc))
+            fg.slab_max = n;
+        rs->vs.f = fields_create(&fg, sc->views, err, errlen);
+        if (!rs->vs.f)
+            return 2;
+    }
+    h5s_geom geo;
+    store_geometry(sc, n, &geo);
+    rs->store = h5s_create(out, force, sc, &geo, err, errlen);
+    return rs->store ? 0 : 1;
+}
+
+#ifdef GS_HAVE_RENDER
+/* The movie's panels: --view / --layout, else the scene's views, else side
+ * for a 2-D layer and top otherwise. */
+static void movie_views(const opts *o, const scene *sc, insitu_opts *io)
+{
+    io->nview = 0;
+    for (int k = 0; k < o->nview; k++)
+        io->views[io->nview++] = o->views[k];
+    for (int k = 0; k < 5 && !io->nview; k++)
+        if (sc->views & (1 << k))
+            io->views[io->nview++] = 1 << k;
+    if (!io->nview)
+        io->views[io->nview++] = sc->dimension == 2 ? FIELDS_VIEW_SIDE : FIELDS_VIEW_TOP;
+}
+
+static int open_movie(runstate *rs, const opts *o, const scene *sc, size_t n, char *err,
+                      size_t errlen)
+{
+    if (sc->geometry == SCENE_HARDSPHERE) {
+        snprintf(err, errlen, "--movie: a hardsphere scene has no plate and no layer to view");
+        return 2;
+    }
+    fields_geom fg = scene_fields_geom(sc);
+    insitu_geom g = {.dimension = sc->dimension, .cylinder = fg.cylinder, .lx = fg.lx,
+                     .ly = fg.ly, .field_cell = sc->field_cell, .slab_y = sc->slab_y,
+                     .slab_width = sc->slab_width, .n = n, .depth = sc->depth,
+                     .fstar = sc->fstar, .gamma = sc->gamma, .period = scene_period(sc),
+                     .gamma_max = scene_gamma_max(sc)};
+    insitu_opts io;
+    insitu_opts_default(&io);
+    io.path = o->movie;
+    movie_views(o, sc, &io);
+    if (o->nrange > 1 && o->nrange != io.nview) {
+        snprintf(err, errlen, "--range given %d times for %d panels: give one for every panel, "
+                 "or one for all", o->nrange, io.nview);
+        return 2;
+    }
+    io.w = o->w;
+    io.h = o->h;
+    if (o->fps)
+        io.mp4.fps = o->fps;
+    if (o->crf >= 0)
+        io.mp4.crf = o->crf;
+    io.nrange = o->nrange;
+    memcpy(io.lo, o->lo, sizeof io.lo);
+    memcpy(io.hi, o->hi, sizeof io.hi);
+    /* frames the engine will emit (sim_run: t = phase T + k T / fpc up to the end) */
+    io.frames = (size_t)floor((sc->cycles - sc->phase) * sc->frames_per_cycle + 1e-9) + 1;
+    av_log_set_level(AV_LOG_ERROR); /* keep x264's banner out of the terminal */
+    rs->movie = insitu_create(&g, &io, err, errlen);
+    return rs->movie ? 0 : 1;
+}
+#endif
+
+/* "; stored X MB (all particles would be Y MB, Z x less)": all particles =
+ * positions, velocities and angular velocities of every grain at every
+ * frame (float32 [n][3] each, one clock), beside the same per-frame scalars. */
+static void bytes_summary(const h5s *h, size_t n, char *out, size_t outlen)
+{
+    h5s_usage u;
+    h5s_usage_get(h, &u);
+    double T = (double)h5s_frames(h);
+    double all = (double)u.other + T * ((double)n * 3.0 * 3.0 * sizeof(float) +
+                                        sizeof(int64_t) + sizeof(double));
+    double r = u.total ? all / (double)u.total : 0.0;
+    /* a scene storing particles and a slab of them too can exceed "all" */
+    snprintf(out, outlen, "; stored %.4g MB (all particles would be %.4g MB, %.3g x %s)",
+             1e-6 * (double)u.total, 1e-6 * all, r >= 1.0 || r == 0.0 ? r : 1.0 / r,
+             r >= 1.0 || r == 0.0 ? "less" : "more");
+}
+
+static void summary(const runstate *rs, const scene *sc, const char *out, size_t n,
+                    const sim_counters *c, double cpu, int64_t frames)
+{
+    uint64_t col = c->pair + c->plate + c->wall;
+    char bytes[160] = "", movie[160] = "";
+    if (rs->store)
+        bytes_summary(rs->store, n, bytes, sizeof bytes);
+    else
+        snprintf(bytes, sizeof bytes, "; nothing stored");
+#ifdef GS_HAVE_RENDER
+    if (rs->movie) {
+        int w, h;
+        insitu_size(rs->movie, &w, &h);
+        int64_t mf = insitu_frames(rs->movie);
+        snprintf(movie, sizeof movie, "; movie %dx%d, %lld frames, %.3g frames/s drawn+encoded",
+                 w, h, (long long)mf, rs->movie_wall > 0 ? (double)mf / rs->movie_wall : 0.0);
+    }
+#endif
+    fprintf(stderr,
+            "gransim: %s: %zu grains, %g cycles, %lld frames; %llu collisions "
+            "(%.3g per grain per cycle), %.3g collisions per CPU-second, %.3g CPU-s per cycle; "
+            "rest rule %llu, TC elastic %llu%s%s\n",
+            out, n, sc->cycles, (long long)frames, (unsigned long long)col,
+            (double)col / (double)n / (sc->cycles + sc->settle_cycles),
+            cpu > 0 ? (double)col / cpu : 0.0, cpu / (sc->cycles + sc->settle_cycles),
+            (unsigned long long)c->rest, (unsigned long long)c->tc_elastic, bytes, movie);
+    if (rs->vs.dropped_max)
+        fprintf(stderr, "gransim: %s: the side-view slab overflowed: up to %zu grains of the slab "
+                "left out of a frame (slab rows are 1.5 x the first frame's count)\n",
+                out, rs->vs.dropped_max);
+}
+
+/* Release everything the run opened (h5s_close marks an unfinished file). */
+static int finish(runstate *rs, int ok, char *err, size_t errlen)
+{
+    int bad = 0;
+#ifdef GS_HAVE_RENDER
+    if (rs->movie && ok && insitu_close(rs->movie, err, errlen))
+        bad = 1;
+    insitu_destroy(rs->movie);
+    rs->movie = NULL;
+#endif
+    if (rs->store && h5s_close(rs->store, ok && !bad, bad ? NULL : err, errlen))
+        bad = 1;
+    rs->store = NULL;
+    fields_destroy(rs->vs.f);
+    rs->vs.f = NULL;
+    return bad;
+}
+
 int main(int argc, char **argv)
 {
     opts o = {0};
     int rc = parse_args(argc, argv, &o);
     if (rc)
         return rc;
+#ifndef GS_HAVE_RENDER
+    if (o.movie) {
+        fprintf(stderr, "gransim: --movie: this gransim was built without render "
+                        "(meson -Drender=true builds it with)\n");
+        return 2;
+    }
+#endif
     if (!o.scene)
         o.scene = default_scene();
     static scene sc; /* 64 kB of scene text: keep it off the stack */
@@ -164,8 +613,9 @@ int main(int argc, char **argv)
         fprintf(stderr, "gransim: %s\n", err);
         return 2;
     }
-    const char *out = o.out ? o.out : sc.file;
-    if (!o.force && access(out, F_OK) == 0) {
+    /* In-situ: a movie needs no store; sim.h5 is written only when asked (-o). */
+    const char *out = o.out ? o.out : o.movie ? NULL : sc.file;
+    if (out && !o.force && access(out, F_OK) == 0) {
         fprintf(stderr, "gransim: %s exists; choose another -o or pass --force to overwrite\n", out);
         return 2;
     }
@@ -174,58 +624,44 @@ int main(int argc, char **argv)
         fprintf(stderr, "gransim: %s\n", err);
         return 2;
     }
-    h5s_geom geo = {.n = sim_count(s), .frequency = scene_frequency(&sc),
-                    .period = scene_period(&sc)};
-    if (sc.geometry == SCENE_CYLINDER) {
-        geo.edges[0] = geo.edges[1] = sc.diameter;
-        geo.boundary[0] = geo.boundary[1] = geo.boundary[2] = "none";
-    } else if (sc.geometry == SCENE_HARDSPHERE) {
-        double L = cbrt((double)geo.n * 3.14159265358979323846 / 6.0 / sc.packing);
-        geo.edges[0] = geo.edges[1] = geo.edges[2] = L;
-        geo.boundary[0] = geo.boundary[1] = geo.boundary[2] = "periodic";
-        geo.frequency = geo.period = 1.0;
-    } else {
-        geo.edges[0] = sc.lx;
-        geo.edges[1] = sc.dimension == 3 ? sc.ly : 0.0;
-        geo.boundary[0] = "periodic";
-        geo.boundary[1] = sc.dimension == 3 ? "periodic" : "none";
-        geo.boundary[2] = "none";
-    }
     runstate rs = {.cycles = sc.cycles, .wall0 = wall_s()};
-    rs.store = h5s_create(out, o.force, &sc, &geo, err, sizeof err);
-    if (!rs.store) {
+    rc = out ? open_store(&rs, &sc, out, o.force, sim_count(s), err, sizeof err) : 0;
+#ifdef GS_HAVE_RENDER
+    if (!rc && o.movie)
+        rc = open_movie(&rs, &o, &sc, sim_count(s), err, sizeof err);
+#endif
+    if (rc) {
         fprintf(stderr, "gransim: %s\n", err);
+        finish(&rs, 0, NULL, 0);
         sim_destroy(s);
-        return 1;
+        return rc;
     }
     rs.bar = progress_create("gransim", o.quiet);
     clock_t c0 = clock();
     rc = sim_run(s, on_frame, &rs, on_progress, &rs, err, sizeof err);
-    double cpu = (double)(clock() - c0) / CLOCKS_PER_SEC;
+    /* the simulation's own CPU time: without the movie's drawing and encoding
+     * (x264's lookahead threads run on after each call: approximate) */
+    double cpu = (double)(clock() - c0) / CLOCKS_PER_SEC - rs.movie_cpu;
     progress_destroy(rs.bar);
-    int64_t frames = h5s_frames(rs.store);
+    int64_t frames = rs.store ? h5s_frames(rs.store) : 0;
+#ifdef GS_HAVE_RENDER
+    if (!rs.store && rs.movie)
+        frames = insitu_frames(rs.movie);
+#endif
+    const char *name = out ? out : o.movie;
     if (rc) {
-        fprintf(stderr, "gransim: %s (%s keeps %lld completed frames)\n", err, out, (long long)frames);
-        h5s_close(rs.store, 0, NULL, 0);
+        fprintf(stderr, "gransim: %s (%s keeps %lld completed frames)\n", err, name,
+                (long long)frames);
+        finish(&rs, 0, NULL, 0);
         sim_destroy(s);
         return 1;
     }
-    if (h5s_close(rs.store, 1, err, sizeof err)) {
+    if (!o.quiet)
+        summary(&rs, &sc, name, sim_count(s), sim_get_counters(s), cpu, frames);
+    if (finish(&rs, 1, err, sizeof err)) {
         fprintf(stderr, "gransim: %s\n", err);
         sim_destroy(s);
         return 1;
-    }
-    const sim_counters *c = sim_get_counters(s);
-    if (!o.quiet) {
-        uint64_t col = c->pair + c->plate + c->wall;
-        fprintf(stderr,
-                "gransim: %s: %zu grains, %g cycles, %lld frames; %llu collisions "
-                "(%.3g per grain per cycle), %.3g collisions per CPU-second, %.3g CPU-s per cycle; "
-                "rest rule %llu, TC elastic %llu\n",
-                out, sim_count(s), sc.cycles, (long long)frames, (unsigned long long)col,
-                (double)col / (double)sim_count(s) / (sc.cycles + sc.settle_cycles),
-                cpu > 0 ? (double)col / cpu : 0.0, cpu / (sc.cycles + sc.settle_cycles),
-                (unsigned long long)c->rest, (unsigned long long)c->tc_elastic);
     }
     sim_destroy(s);
     return 0;

@@ -102,7 +102,11 @@ static void write_params(mksim *m)
     attr_d(l, "ly", s->ly);
     attr_d(l, "diameter", s->cylinder ? s->lx : 0.0);
     attr_d(l, "depth", s->depth);
-    attr_num(l, "particles", H5T_STD_I64LE, &n, 1);
+    /* as gransim writes them: the scene key (its default 4000 outside
+     * hardsphere scenes) and the count actually created */
+    int64_t key = 4000;
+    attr_num(l, "particles", H5T_STD_I64LE, &key, 1);
+    attr_num(l, "particles_actual", H5T_STD_I64LE, &n, 1);
     attr_d(d, "gamma", s->gamma);
     attr_d(d, "fstar", s->fstar);
     attr_d(d, "period", s->period);

@@ -1,0 +1,96 @@
+/* insitu: a movie drawn from in-memory frames while a run simulates.
+ *
+ * The same views, layout and encoder as granrender, fed from the frames the
+ * engine hands to its callback instead of from sim.h5: no particle store,
+ * no file but the movie. The geometry that a file would give in /parameters
+ * comes from the caller (insitu_geom), and each frame is a simfile_frame
+ * whose pos / vel point at the engine's arrays (the views bin them with
+ * engine/fields.c exactly as the store would).
+ *
+ * Colour ranges must not change during the movie, and in-situ there is no
+ * first pass to scan: with no --range, insitu_auto_range() fixes them from
+ * the drive and the layer depth (see there).
+ *
+ *     insitu_geom g = {...};  insitu_opts o;  insitu_opts_default(&o);
+ *     o.path = "movie.mp4"; o.views[0] = FIELDS_VIEW_TOP; o.nview = 1; o.frames = T;
+ *     insitu *m = insitu_create(&g, &o, err, sizeof err);
+ *     for each frame: insitu_frame(m, &fr, err, sizeof err);
+ *     insitu_close(m, err, sizeof err);       // trailer; then
+ *     insitu_destroy(m);
+ */
+#ifndef RENDER_INSITU_H
+#define RENDER_INSITU_H
+
+#include <stddef.h>
+
+#include "mp4.h"
+#include "simfile.h"
+#include "view.h"
+
+#define INSITU_MAX_VIEWS 4
+
+/* What the run is (what granrender reads from /parameters). */
+typedef struct insitu_geom {
+    int dimension;          /* 2 or 3 */
+    int cylinder;           /* 1: cylinder of diameter lx = ly centred on x = y = 0 */
+    double lx, ly;          /* box edges (sigma); cylinder: lx = ly = D */
+    double field_cell;      /* [output] field_cell */
+    double slab_y, slab_width; /* [output] side-view slab */
+    size_t n;               /* grains */
+    double depth;           /* N = H / sigma */
+    double fstar, gamma;    /* for the header (the frame's Gamma wins when finite) */
+    double period;          /* T = 1/f */
+    double gamma_max;       /* largest Gamma of the protocol: sets the drive scales */
+} insitu_geom;
+
+typedef struct insitu_opts {
+    const char *path;                /* the .mp4 */
+    int views[INSITU_MAX_VIEWS];     /* FIELDS_VIEW_* bits, drawn left to right */
+    int nview;
+    int w, h;                        /* frame size, even; 0 = layout_default_size */
+    mp4_opts mp4;
+    int nrange;                      /* 0 = automatic, 1 = for all panels, or nview */
+    double lo[INSITU_MAX_VIEWS], hi[INSITU_MAX_VIEWS];
+    size_t frames;                   /* frames the movie will hold (spacetime time axis) */
+    view_opts vo;                    /* lights, elevation, cmap, ... (range fields ignored) */
+} insitu_opts;
+
+void insitu_opts_default(insitu_opts *o);
+
+/* The fixed colour range of `view` when no --range is given, from the drive
+ * velocity A omega = Gamma_max g / omega (omega = 2 pi / T), the drive
+ * amplitude A = Gamma_max g / omega^2 and the depth N, the scales the layer's
+ * motion follows (A / N = Gamma / (4 pi^2 f*^2)):
+ *   top       reflectance 0 .. 1.3 (a flat lit surface is 1; the scan of a
+ *             stored run gives 1.25 x its 99.5% point, about the same)
+ *   height    <z> - z_p from 0 to N + 3 A (a layer at rest has its mean near
+ *             N / 2 / packing ~ N; its flight lifts it by a few A)
+ *   side      |p_x| 0 .. A omega
+ *   momentum  <|p_h|> 0 .. A omega, <p_z> -A omega .. A omega
+ *   spacetime <p_x> -A omega / 2 .. A omega / 2
+ * (measured on assets/scenes/default.ini, Gamma = 7.2, f* = 0.9, N = 6: the
+ * scan's 0.5%-99.5% ranges were 1.29, 9.6 (N + 3A = 10.1), |p_x| 3.2
+ * (A omega = 3.1), 2.3 / 3.5, 1.45.) */
+void insitu_auto_range(const insitu_geom *g, int view, double *lo, double *hi);
+/* Side view z range: the lowest plate, -A - 1.5, to 3 N + A. */
+void insitu_auto_zrange(const insitu_geom *g, double *z0, double *z1);
+
+typedef struct insitu insitu;
+
+/* Opens the movie and builds the views (GL only for the side view).
+ * Returns NULL with a message naming the file or the view at fault. */
+insitu *insitu_create(const insitu_geom *g, const insitu_opts *o, char *err, size_t errlen);
+
+/* Draw and encode one frame. fr->index is the movie frame number (0..);
+ * fr->pos, fr->vel: [fr->n][3]. Returns 0 or -1 with a message. */
+int insitu_frame(insitu *m, const simfile_frame *fr, char *err, size_t errlen);
+
+/* Flush the encoder and write the trailer. Returns 0 or -1 with a message. */
+int insitu_close(insitu *m, char *err, size_t errlen);
+/* Release everything (also without insitu_close: the movie is then cut short). */
+void insitu_destroy(insitu *m);
+
+int64_t insitu_frames(const insitu *m);
+void insitu_size(const insitu *m, int *w, int *h);
+
+#endif
