@@ -22,6 +22,7 @@ pkgs=(
   libfftw3-dev                      # spectra in granstat
   libcairo2-dev fonts-dejavu-core   # text, colour bars, plots
   chromium                          # test: the MP4 plays in a browser's <video>
+  python3-h5py                      # test: a killed run's file opens in h5py
 )
 missing=()
 for p in "${pkgs[@]}"; do

@@ -179,6 +179,16 @@ for delay in 0.7 1.3; do
         if [ -n "$frames" ] && [ "$frames" -ge 1 ] && [ "$frames" = "$vals" ] &&
             h5dump -d /particles/grains/position/value -s "$((frames - 1)),0,0" -c 1,1,3 k.h5 > /dev/null; then
             ok
+            # h5py reads it too (Debian's python3-h5py, installed by tools/setup.sh).
+            if [ -x /usr/bin/python3 ] && /usr/bin/python3 -c "import h5py" 2> /dev/null; then
+                if /usr/bin/python3 -c "
+import h5py, numpy
+f = h5py.File('k.h5', 'r')
+p = f['/particles/grains/position/value']
+assert p.shape[0] == $frames and numpy.isfinite(p[-1]).all()
+assert f['/particles/grains/velocity/time'].shape[0] == $frames
+"; then ok; else bad "h5py cannot read the killed run"; fi
+            fi
         else
             bad "killed run after ${delay}s: frames=$frames values=$vals"
         fi
