@@ -166,7 +166,7 @@ settle_cycles = 0
 [output]
 frames_per_cycle = 64
 EOF
-for delay in 0.7 1.3; do
+for delay in 0.4 0.9 1.4 2.1; do
     rm -f k.h5
     "$GRANSIM" long.ini -o k.h5 --quiet &
     pid=$!
