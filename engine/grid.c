@@ -150,40 +150,37 @@ int grid_neighbours(const grid *g, int cell, grid_nb out[27])
         }
         return g->nnb;
     }
+    /* Edge cell: per dimension, the (up to 3) neighbour coordinates with the
+     * periodic shift each needs, then their products. */
     int c[3];
     grid_coords(g, cell, c);
-    int lo[3], hi[3];
+    int idx[3][3], cnt[3];
+    double sh[3][3];
     for (int d = 0; d < 3; d++) {
-        lo[d] = g->nc[d] == 1 ? 0 : -1;
-        hi[d] = g->nc[d] == 1 ? 0 : 1;
+        cnt[d] = 0;
+        int span = g->nc[d] == 1 ? 0 : 1;
+        for (int o = -span; o <= span; o++) {
+            int k = c[d] + o;
+            double shift = 0.0;
+            if (k < 0 || k >= g->nc[d]) {
+                if (!g->periodic[d])
+                    continue;
+                shift = k < 0 ? -g->len[d] : g->len[d];
+                k += k < 0 ? g->nc[d] : -g->nc[d];
+            }
+            idx[d][cnt[d]] = k;
+            sh[d][cnt[d]] = shift;
+            cnt[d]++;
+        }
     }
     int m = 0;
-    for (int dz = lo[2]; dz <= hi[2]; dz++)
-        for (int dy = lo[1]; dy <= hi[1]; dy++)
-            for (int dx = lo[0]; dx <= hi[0]; dx++) {
-                int off[3] = {dx, dy, dz}, nc[3];
-                double shift[3] = {0, 0, 0};
-                int ok = 1;
-                for (int d = 0; d < 3 && ok; d++) {
-                    nc[d] = c[d] + off[d];
-                    if (nc[d] < 0 || nc[d] >= g->nc[d]) {
-                        if (!g->periodic[d]) {
-                            ok = 0;
-                        } else if (nc[d] < 0) {
-                            nc[d] += g->nc[d];
-                            shift[d] = -g->len[d];
-                        } else {
-                            nc[d] -= g->nc[d];
-                            shift[d] = g->len[d];
-                        }
-                    }
-                }
-                if (!ok)
-                    continue;
-                out[m].cell = grid_index(g, nc);
-                out[m].shift[0] = shift[0];
-                out[m].shift[1] = shift[1];
-                out[m].shift[2] = shift[2];
+    for (int z = 0; z < cnt[2]; z++)
+        for (int y = 0; y < cnt[1]; y++)
+            for (int x = 0; x < cnt[0]; x++) {
+                out[m].cell = (idx[2][z] * g->nc[1] + idx[1][y]) * g->nc[0] + idx[0][x];
+                out[m].shift[0] = sh[0][x];
+                out[m].shift[1] = sh[1][y];
+                out[m].shift[2] = sh[2][z];
                 m++;
             }
     return m;
