@@ -1,0 +1,1261 @@
+/* granstat: analyses of a run store sim.h5 (docs/FORMAT.md, docs/GRANSTAT.md).
+ *
+ *   granstat sim.h5 psd|wavelength|com|landings|phase|bubbles [options]
+ *            [-o out.csv] [--plot out.png]
+ *
+ * Moon et al., PRE 65, 011301 (2002): psd is Fig. 8, com Fig. 7(b), phase and
+ * bubbles locate Gamma_pb (section IV), wavelength checks
+ * lambda/H = 1 + 1.1 f*^-1.32 (Bizon et al. 1998). The CSV goes to -o (or
+ * stdout); a summary of '# key: value' lines goes to stdout.
+ *
+ * Exit status: 0 done, 1 a failure (unreadable data, cannot write), 2 bad
+ * arguments or input file (one line naming the file or option).
+ */
+#include "plot.h"
+#include "stat_file.h"
+#include "stat_phase.h"
+#include "stat_spec.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define ERRLEN 1024
+#define PI 3.14159265358979323846
+#define MAX_X 16
+
+typedef struct opts {
+    const char *file, *cmd, *out, *plot;
+    double at_phase;        /* NaN: all frames (psd) or automatic (phase, bubbles) */
+    double cell;            /* bin size (sigma); 0: default */
+    double from;            /* first drive cycle analysed */
+    double xs[MAX_X];
+    int nx_list;
+    double width;           /* com: window width */
+    double smooth;          /* phase: smoothing window (sigma); NaN: the law's lambda */
+    double min_area;        /* bubbles: smallest region (sigma^2); NaN: default */
+    double contact;         /* landings: gap (sigma) counted as touching the plate */
+    int grid;               /* 0 auto, 1 1D, 2 2D */
+    int before_landing;     /* psd/wavelength: frames just before the layer lands */
+    const char *xcol, *ycols, *title, *xlabel, *ylabel;  /* table */
+} opts;
+
+/* The grid of column quantities: 1D along x (quasi-2D, 2D) or 2D (x, y). */
+typedef struct grid {
+    int nx, ny;
+    double dx, dy, x0, y0, lx, ly;
+    int periodic;
+} grid;
+
+static void usage(FILE *f)
+{
+    fputs(
+"usage: granstat SIM.h5 COMMAND [options] [-o out.csv] [--plot out.png]\n"
+"Analyses of a gransim run store (docs/FORMAT.md). Commands:\n"
+"  psd         power spectral density of the top and bottom surfaces of a\n"
+"              quasi-2D layer along x (Fig. 8 of Moon et al. 2002), averaged over\n"
+"              frames; dominant wavelength and the small-k undulation peak\n"
+"  wavelength  pattern wavelength: 1D spectrum of the top surface (quasi-2D, 2D)\n"
+"              or radially averaged 2D spectrum of <z>(x,y) (3D); compared with\n"
+"              lambda/H = 1 + 1.1 f*^-1.32\n"
+"  com         centre-of-mass height against time in windows at --x, and the plate\n"
+"              (Fig. 7b)\n"
+"  landings    per drive cycle: plate collisions per grain, grains touching the\n"
+"              plate, lowest gap of the centre of mass; which cycles the plate\n"
+"              pushes the layer and their parity (f/4: every other cycle)\n"
+"  phase       local phase (sign of the 2T-periodic part of the local centre-of-\n"
+"              mass height at a fixed plate phase) and kinks, per cycle\n"
+"  bubbles     phase bubbles tracked over cycles: area, lifetime; census\n"
+"  table       (input is a CSV with a header line, e.g. from tools/sweep.sh) plot\n"
+"              columns --ycols A,B against --xcol X into --plot FILE\n"
+"Options:\n"
+"  -o FILE            CSV output (default stdout)\n"
+"  --plot FILE        PNG plot\n"
+"  --at-phase P       plate phase in [0,1) of the frames used (psd: default all\n"
+"                     frames; phase/bubbles: default the stored phase with the\n"
+"                     largest 2T-periodic signal)\n"
+"  --before-landing   psd, wavelength: use the stored plate phase just before the\n"
+"                     layer lands (Fig. 8: \"just before the layer collided with the\n"
+"                     container\"): the phase before the sharpest rise of the mean\n"
+"                     fraction of grains touching the plate (needs positions)\n"
+"  --from C           ignore frames before drive cycle C (default 0)\n"
+"  --cell D           bin size in sigma (default 1 along x in 1D; 2 in 2D, or the\n"
+"                     stored field's cell)\n"
+"  --grid 1d|2d       analyse along x only, or on the (x, y) plane (default: 1d\n"
+"                     for dimension 2 or Ly <= 10, else 2d)\n"
+"  --x X1,X2,..       com: window centres (default Lx/4, 3Lx/4)\n"
+"  --width W          com: window width in sigma (default 10)\n"
+"  --smooth W         phase/bubbles: smoothing window in sigma (default the\n"
+"                     pattern wavelength of the law, H (1 + 1.1 f*^-1.32))\n"
+"  --min-area A       bubbles: smallest bubble in sigma^2 (default W^2/2 in 2D,\n"
+"                     W Ly / 2 in 1D)\n"
+"  --contact D        landings: a grain with z - 1/2 - z_p < D touches the plate\n"
+"                     (default 0.1)\n"
+"  --xcol X --ycols A,B  table: column names; --title, --xlabel, --ylabel text\n"
+"  --help             this text\n"
+"Exit status: 0 done, 1 failure, 2 bad arguments or input.\n", f);
+}
+
+static int bad(const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    fputs("granstat: ", stderr);
+    vfprintf(stderr, fmt, ap);
+    fputc('\n', stderr);
+    va_end(ap);
+    return 2;
+}
+
+static int failure(const char *msg)
+{
+    fprintf(stderr, "granstat: %s\n", msg);
+    return 1;
+}
+
+static int parse_double(const char *s, double *out)
+{
+    char *end;
+    errno = 0;
+    double v = strtod(s, &end);
+    if (errno || end == s || *end || !isfinite(v)) return -1;
+    *out = v;
+    return 0;
+}
+
+static int parse_args(int argc, char **argv, opts *o)
+{
+    memset(o, 0, sizeof *o);
+    o->at_phase = o->smooth = o->min_area = NAN;
+    o->width = 10;
+    o->contact = 0.1;
+    int pos = 0;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        const char *v = i + 1 < argc ? argv[i + 1] : NULL;
+        double d;
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+            usage(stdout);
+            exit(0);
+        } else if (a[0] != '-' || !a[1]) {
+            if (pos == 0) o->file = a;
+            else if (pos == 1) o->cmd = a;
+            else return bad("unexpected argument '%s' (see --help)", a);
+            pos++;
+            continue;
+        }
+        if (!strcmp(a, "--before-landing")) {
+            o->before_landing = 1;
+            continue;
+        }
+        if (!v) return bad("option %s needs a value", a);
+        i++;
+        if (!strcmp(a, "-o") || !strcmp(a, "--output")) o->out = v;
+        else if (!strcmp(a, "--xcol")) o->xcol = v;
+        else if (!strcmp(a, "--ycols")) o->ycols = v;
+        else if (!strcmp(a, "--title")) o->title = v;
+        else if (!strcmp(a, "--xlabel")) o->xlabel = v;
+        else if (!strcmp(a, "--ylabel")) o->ylabel = v;
+        else if (!strcmp(a, "--plot")) o->plot = v;
+        else if (!strcmp(a, "--grid")) {
+            if (!strcmp(v, "1d")) o->grid = 1;
+            else if (!strcmp(v, "2d")) o->grid = 2;
+            else return bad("--grid %s: allowed 1d or 2d", v);
+        } else if (!strcmp(a, "--x")) {
+            char buf[512], *save = NULL;
+            snprintf(buf, sizeof buf, "%s", v);
+            o->nx_list = 0;
+            for (char *t = strtok_r(buf, ",", &save); t; t = strtok_r(NULL, ",", &save)) {
+                if (o->nx_list == MAX_X || parse_double(t, &o->xs[o->nx_list]))
+                    return bad("--x %s: allowed up to %d numbers separated by commas", v, MAX_X);
+                o->nx_list++;
+            }
+            if (!o->nx_list) return bad("--x %s: no position given", v);
+        } else {
+            if (parse_double(v, &d)) return bad("%s %s: not a number", a, v);
+            if (!strcmp(a, "--at-phase")) {
+                if (d < 0 || d >= 1) return bad("--at-phase %s: allowed 0 <= P < 1", v);
+                o->at_phase = d;
+            } else if (!strcmp(a, "--cell")) {
+                if (!(d > 0)) return bad("--cell %s: must be > 0", v);
+                o->cell = d;
+            } else if (!strcmp(a, "--from")) {
+                if (d < 0) return bad("--from %s: must be >= 0", v);
+                o->from = d;
+            } else if (!strcmp(a, "--width")) {
+                if (!(d > 0)) return bad("--width %s: must be > 0", v);
+                o->width = d;
+            } else if (!strcmp(a, "--smooth")) {
+                if (d < 0) return bad("--smooth %s: must be >= 0", v);
+                o->smooth = d;
+            } else if (!strcmp(a, "--min-area")) {
+                if (d < 0) return bad("--min-area %s: must be >= 0", v);
+                o->min_area = d;
+            } else if (!strcmp(a, "--contact")) {
+                if (!(d > 0)) return bad("--contact %s: must be > 0", v);
+                o->contact = d;
+            } else {
+                return bad("unknown option %s (see --help)", a);
+            }
+        }
+    }
+    if (!o->file) return bad("no input file (usage: granstat SIM.h5 COMMAND, see --help)");
+    if (!o->cmd) return bad("%s: no command (psd, wavelength, com, landings, phase, bubbles)",
+                            o->file);
+    const char *cmds[] = {"psd", "wavelength", "com", "landings", "phase", "bubbles", "table"};
+    for (size_t k = 0; k < sizeof cmds / sizeof cmds[0]; k++)
+        if (!strcmp(o->cmd, cmds[k])) return 0;
+    return bad("unknown command '%s' (psd, wavelength, com, landings, phase, bubbles, table)",
+               o->cmd);
+}
+
+/* ---------------------------------------------------------------- helpers */
+
+/* lambda/H = 1 + 1.1 f*^-1.32 (Bizon et al. 1998; DESIGN.md s.8). */
+static double law_lambda(double fstar, double depth)
+{
+    return depth * (1.0 + 1.1 * pow(fstar, -1.32));
+}
+
+static FILE *open_csv(const opts *o, int *close_it)
+{
+    *close_it = 0;
+    if (!o->out) return stdout;
+    FILE *f = fopen(o->out, "w");
+    if (f) *close_it = 1;
+    return f;
+}
+
+static int finish_csv(FILE *f, int close_it, const char *path)
+{
+    int bad_write = ferror(f);
+    if (close_it && fclose(f)) bad_write = 1;
+    if (bad_write) {
+        fprintf(stderr, "granstat: %s: write failed\n", path ? path : "stdout");
+        return 1;
+    }
+    return 0;
+}
+
+/* Summary lines go to stdout; when the CSV also goes to stdout they lead it. */
+static void summary(const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    fputs("# ", stdout);
+    vfprintf(stdout, fmt, ap);
+    fputc('\n', stdout);
+    va_end(ap);
+}
+
+static int use_2d(const sfile_info *in, const opts *o)
+{
+    if (o->grid) return o->grid == 2;
+    return !(in->dimension == 2 || (!in->cylinder && in->ly <= 10));
+}
+
+static void make_grid(const sfile_info *in, int two_d, double cell, grid *g)
+{
+    g->lx = in->lx;
+    g->ly = in->dimension == 2 ? 1 : in->ly;
+    g->periodic = !in->cylinder;
+    /* Cylinder coordinates run from -D/2 (FORMAT.md). */
+    g->x0 = in->cylinder ? -0.5 * in->lx : 0;
+    g->y0 = in->cylinder ? -0.5 * in->ly : 0;
+    g->nx = (int)fmax(2, floor(g->lx / cell + 0.5));
+    g->dx = g->lx / g->nx;
+    g->ny = two_d ? (int)fmax(2, floor(g->ly / cell + 0.5)) : 1;
+    g->dy = g->ly / g->ny;
+}
+
+/* Column mean height h = <z> - z_p of grains in each cell; NaN if empty. */
+static void columns_from_positions(const float *xyz, long n, const grid *g, double zp,
+                                   double *h, double *cnt)
+{
+    size_t nc = (size_t)g->nx * g->ny;
+    for (size_t c = 0; c < nc; c++) h[c] = cnt[c] = 0;
+    for (long p = 0; p < n; p++) {
+        double x = xyz[3 * p], y = xyz[3 * p + 1], z = xyz[3 * p + 2];
+        if (isnan(z)) continue;
+        double u = (x - g->x0) / g->lx, v = (y - g->y0) / g->ly;
+        if (g->periodic) { u -= floor(u); v -= floor(v); }
+        if (u < 0 || u >= 1 || v < 0 || v >= 1) continue;
+        int i = (int)(u * g->nx), j = g->ny > 1 ? (int)(v * g->ny) : 0;
+        if (i >= g->nx) i = g->nx - 1;
+        if (j >= g->ny) j = g->ny - 1;
+        size_t c = (size_t)j * g->nx + i;
+        h[c] += z - zp;
+        cnt[c] += 1;
+    }
+    for (size_t c = 0; c < nc; c++) h[c] = cnt[c] > 0 ? h[c] / cnt[c] : NAN;
+}
+
+/* A source of column heights for every frame: positions or a stored field. */
+typedef struct source {
+    sfile *f;
+    const sfile_info *in;
+    grid g;
+    int from_field;          /* 1: /observables/mean_height */
+    int fnx, fny;            /* field shape */
+    float *buf;
+    double *cnt;
+} source;
+
+static int source_init(source *s, sfile *f, const opts *o, char *err, size_t errlen)
+{
+    memset(s, 0, sizeof *s);
+    s->f = f;
+    s->in = sfile_get_info(f);
+    int two_d = use_2d(s->in, o);
+    double fcell[2], forg[2];
+    int has_field = sfile_field_shape(f, "mean_height", &s->fnx, &s->fny, fcell, forg);
+    if (s->in->has_positions) {
+        make_grid(s->in, two_d, o->cell > 0 ? o->cell : (two_d ? 2 : 1), &s->g);
+        s->buf = malloc((size_t)s->in->n * 3 * sizeof(float));
+    } else if (has_field) {
+        s->from_field = 1;
+        /* The stored grid as it is (2D) or its rows averaged (1D). */
+        s->g.nx = s->fnx;
+        s->g.ny = two_d ? s->fny : 1;
+        s->g.lx = s->fnx * fcell[0];
+        s->g.ly = s->fny * fcell[1];
+        s->g.dx = fcell[0];
+        s->g.dy = two_d ? fcell[1] : s->g.ly;
+        s->g.x0 = forg[0];
+        s->g.y0 = forg[1];
+        s->g.periodic = !s->in->cylinder;
+        s->buf = malloc((size_t)s->fnx * s->fny * sizeof(float));
+    } else {
+        snprintf(err, errlen, "%s: needs particle positions or /observables/mean_height "
+                 "(scene [output] store = positions or views = height)", sfile_path(f));
+        return 2;
+    }
+    s->cnt = malloc((size_t)s->g.nx * s->g.ny * sizeof(double));
+    if (!s->buf || !s->cnt) {
+        snprintf(err, errlen, "out of memory");
+        return 1;
+    }
+    return 0;
+}
+
+static void source_free(source *s)
+{
+    free(s->buf);
+    free(s->cnt);
+}
+
+static int source_heights(source *s, int64_t frame, double *h, char *err, size_t errlen)
+{
+    double zp = sfile_plate(s->f)[frame];
+    if (!s->from_field) {
+        if (sfile_read_positions(s->f, frame, s->buf, err, errlen)) return -1;
+        columns_from_positions(s->buf, (long)s->in->n, &s->g, zp, h, s->cnt);
+        return 0;
+    }
+    if (sfile_read_field(s->f, "mean_height", frame, s->buf, err, errlen)) return -1;
+    if (s->g.ny == s->fny) {
+        for (size_t c = 0; c < (size_t)s->fnx * s->fny; c++) h[c] = s->buf[c];
+        return 0;
+    }
+    for (int i = 0; i < s->fnx; i++) {
+        double sum = 0;
+        int m = 0;
+        for (int j = 0; j < s->fny; j++) {
+            float v = s->buf[(size_t)j * s->fnx + i];
+            if (!isnan(v)) { sum += v; m++; }
+        }
+        h[i] = m ? sum / m : NAN;
+    }
+    return 0;
+}
+
+/* ---------------------------------------------------------------- psd */
+
+static int plot_spectra(const opts *o, const double *k, const double *pt, const double *pb,
+                        int len, double k0, double ku, const char *title)
+{
+    plot *p;
+    char err[ERRLEN];
+    if (plot_create(900, 560, 1, &p, err, sizeof err)) return failure(err);
+    double *lt = malloc(len * sizeof *lt), *lb = malloc(len * sizeof *lb);
+    if (!lt || !lb) { plot_destroy(p); free(lt); free(lb); return failure("out of memory"); }
+    /* log10 PSD against k sigma, as Fig. 8. */
+    for (int i = 0; i < len; i++) {
+        lt[i] = pt[i] > 0 ? log10(pt[i]) : NAN;
+        lb[i] = pb && pb[i] > 0 ? log10(pb[i]) : NAN;
+    }
+    plot_labels(p, 0, title, "k sigma", "log10 PSD");
+    plot_line(p, 0, k + 1, lt + 1, len - 1, plot_style_line(0.8, 0.1, 0.1, 1.5, PLOT_SOLID), "top");
+    if (pb)
+        plot_line(p, 0, k + 1, lb + 1, len - 1, plot_style_line(0.1, 0.2, 0.8, 1.5, PLOT_SOLID),
+                  "bottom");
+    if (k0 > 0) plot_vline(p, 0, k0, plot_style_line(0.4, 0.4, 0.4, 1, PLOT_DOTTED), "k0");
+    if (ku > 0 && pb) {
+        int i = (int)(ku / (k[1] - k[0]) + 0.5);
+        if (i > 0 && i < len && !isnan(lb[i])) plot_arrow(p, 0, k[i], lb[i], "undulation");
+    }
+    int r = plot_write_png(p, o->plot, err, sizeof err);
+    plot_destroy(p);
+    free(lt);
+    free(lb);
+    return r ? failure(err) : 0;
+}
+
+/* The stored plate phase just before the layer lands: over the frames after
+ * --from, the mean fraction of grains within `contact` of the plate per stored
+ * phase of the cycle; the landing is the sharpest rise of that fraction from
+ * one stored phase to the next, and the phase before it is returned (NaN if
+ * the file has no positions or fewer than 4 frames per cycle). */
+static double landing_phase(sfile *f, const opts *o)
+{
+    const sfile_info *in = sfile_get_info(f);
+    const double *cy = sfile_cycle(f), *zp = sfile_plate(f);
+    double dc = in->nframes > 1 ? cy[1] - cy[0] : 1;
+    int per = dc > 0 ? (int)floor(1.0 / dc + 0.5) : 0;
+    if (!in->has_positions || per < 4 || per > 256) return NAN;
+    double sum[256] = {0}, cnt[256] = {0};
+    float *buf = malloc((size_t)in->n * 3 * sizeof *buf);
+    char err[ERRLEN];
+    if (!buf) return NAN;
+    for (int64_t fr = 0; fr < in->nframes; fr++) {
+        if (cy[fr] < o->from || sfile_read_positions(f, fr, buf, err, sizeof err)) continue;
+        double ph = cy[fr] - floor(cy[fr]);
+        int k = (int)floor(ph * per + 0.5) % per;
+        long near = 0;
+        for (int64_t p = 0; p < in->n; p++) near += buf[3 * p + 2] - 0.5 - zp[fr] < o->contact;
+        sum[k] += (double)near / in->n;
+        cnt[k] += 1;
+    }
+    free(buf);
+    int best = -1;
+    double rise = -1;
+    for (int k = 0; k < per; k++) {
+        int km = (k + per - 1) % per;
+        if (!cnt[k] || !cnt[km]) continue;
+        double d = sum[k] / cnt[k] - sum[km] / cnt[km];
+        if (d > rise) { rise = d; best = km; }
+    }
+    if (best < 0) return NAN;
+    double ph = cy[0] + (double)best / per;
+    return ph - floor(ph);
+}
+
+/* Frames used by psd/wavelength: at a fixed phase when asked, else all. */
+static int64_t pick_frames(sfile *f, const opts *o, int64_t *frames, int64_t *cycles)
+{
+    const sfile_info *in = sfile_get_info(f);
+    const double *cy = sfile_cycle(f);
+    int64_t m = 0;
+    if (!isnan(o->at_phase)) {
+        int64_t k = sfile_strobe(f, o->at_phase, frames, cycles, in->nframes);
+        for (int64_t i = 0; i < k; i++)
+            if (cy[frames[i]] >= o->from) { frames[m] = frames[i]; cycles[m] = cycles[i]; m++; }
+        return m;
+    }
+    for (int64_t i = 0; i < in->nframes; i++)
+        if (cy[i] >= o->from) { frames[m] = i; cycles[m] = (int64_t)floor(cy[i]); m++; }
+    return m;
+}
+
+static int cmd_psd(sfile *f, const opts *o_in, int wavelength_only)
+{
+    opts oo = *o_in, *o = &oo;
+    if (o->before_landing && isnan(o->at_phase)) {
+        o->at_phase = landing_phase(f, o);
+        if (isnan(o->at_phase))
+            return bad("%s: --before-landing needs positions and >= 4 frames per cycle",
+                       sfile_path(f));
+        summary("before landing: plate phase %.4f", o->at_phase);
+    }
+    const sfile_info *in = sfile_get_info(f);
+    char err[ERRLEN];
+    int fnx = 0, fny = 0;
+    double fcell[2], forg[2];
+    int top_field = sfile_field_shape(f, "surface_height", &fnx, &fny, fcell, forg);
+    if (!in->has_positions && !top_field)
+        return bad("%s: psd needs particle positions or /observables/surface_height "
+                   "(scene [output] store = positions or views = top)", sfile_path(f));
+    double cell = o->cell > 0 ? o->cell : 1.0;
+    int nx = in->has_positions ? (int)fmax(4, floor(in->lx / cell + 0.5)) : fnx;
+    int64_t *frames = malloc(in->nframes * sizeof *frames);
+    int64_t *cycles = malloc(in->nframes * sizeof *cycles);
+    double *top = malloc(nx * sizeof *top), *bot = malloc(nx * sizeof *bot);
+    float *buf = malloc((in->has_positions ? (size_t)in->n * 3 : (size_t)fnx * fny) * sizeof *buf);
+    spec_acc *st = NULL, *sb = NULL;
+    int rc = 1;
+    if (!frames || !cycles || !top || !bot || !buf) { rc = failure("out of memory"); goto done; }
+    int64_t m = pick_frames(f, o, frames, cycles);
+    if (m == 0) { rc = bad("%s: no frame at the requested phase/cycles", sfile_path(f)); goto done; }
+    if (spec_acc_create(nx, 1, in->lx, 1, &st, err, sizeof err) ||
+        spec_acc_create(nx, 1, in->lx, 1, &sb, err, sizeof err)) { rc = failure(err); goto done; }
+    for (int64_t q = 0; q < m; q++) {
+        int64_t fr = frames[q];
+        if (in->has_positions) {
+            if (sfile_read_positions(f, fr, buf, err, sizeof err)) { rc = failure(err); goto done; }
+            if (spec_surfaces(buf, (long)in->n, in->lx, nx, sfile_plate(f)[fr], top, bot) < 0)
+                continue;
+            spec_acc_add(st, top);
+            spec_acc_add(sb, bot);
+        } else {
+            if (sfile_read_field(f, "surface_height", fr, buf, err, sizeof err)) {
+                rc = failure(err);
+                goto done;
+            }
+            /* Top surface along x: the maximum over the y rows of the column. */
+            for (int i = 0; i < nx; i++) {
+                top[i] = NAN;
+                for (int j = 0; j < fny; j++) {
+                    double v = buf[(size_t)j * fnx + i];
+                    if (!isnan(v) && (isnan(top[i]) || v > top[i])) top[i] = v;
+                }
+            }
+            if (spec_fill_gaps(top, nx)) continue;
+            spec_acc_add(st, top);
+        }
+    }
+    int len = spec_acc_len(st);
+    double *k = malloc(len * sizeof *k), *pt = malloc(len * sizeof *pt), *pb = malloc(len * sizeof *pb);
+    if (!k || !pt || !pb) { free(k); free(pt); free(pb); rc = failure("out of memory"); goto done; }
+    if (spec_acc_result(st, k, pt)) {
+        free(k); free(pt); free(pb);
+        rc = bad("%s: no usable frame (empty layer?)", sfile_path(f));
+        goto done;
+    }
+    int have_bot = in->has_positions && !spec_acc_result(sb, k, pb);
+    /* Dominant wavelength: the top PSD's largest peak for lambda < Lx/2 (m >= 2;
+     * m = 1 is the box mode, dominated by tilt and drift). */
+    double k0, p0, ku = 0, pu = 0, pb0 = NAN;
+    int i0 = spec_peak(k, pt, len, 2, len - 1, &k0, &p0);
+    /* Undulation: the bottom PSD's largest peak well below the pattern (k < k0/3),
+     * so that the subharmonic k0/2 of the f/4 pattern is not taken for it. */
+    int iu = -1;
+    if (have_bot && i0 > 3) {
+        iu = spec_peak(k, pb, len, 1, i0 / 3, &ku, &pu);
+        pb0 = pb[i0];
+    }
+    double lam = 2 * PI / k0, law = law_lambda(in->fstar, in->depth);
+    summary("file: %s", sfile_path(f));
+    summary("frames averaged: %d%s", spec_acc_count(st),
+            isnan(o->at_phase) ? " (all phases)" : "");
+    summary("Lx: %g  bins: %d  dk: %.6g", in->lx, nx, k[1]);
+    summary("k0 (top peak): %.5f  lambda: %.4f sigma  lambda/H: %.4f", k0, lam, lam / in->depth);
+    summary("law lambda/H = 1 + 1.1 f*^-1.32 at f* = %g: %.4f  (measured/law %.3f)", in->fstar,
+            law / in->depth, lam / law);
+    if (iu > 0 && pu > 0 && pb0 > 0)
+        summary("undulation peak (bottom, k < k0/3): k = %.5f (lambda %.1f sigma), "
+                "P = %.4g, P/P_bottom(k0) = %.3g", ku, 2 * PI / ku, pu, pu / pb0);
+    else if (!have_bot)
+        summary("bottom surface: not available (fields only)");
+    rc = 0;
+    if (!wavelength_only || o->out) {
+        int cl;
+        FILE *csv = open_csv(o, &cl);
+        if (!csv) { rc = failure("cannot open CSV output"); goto free_k; }
+        fprintf(csv, "k,psd_top,psd_bottom\n");
+        for (int i = 1; i < len; i++)
+            fprintf(csv, "%.8g,%.8g,%.8g\n", k[i], pt[i], have_bot ? pb[i] : NAN);
+        rc = finish_csv(csv, cl, o->out);
+    }
+    if (!rc && o->plot) {
+        char title[256];
+        snprintf(title, sizeof title, "PSD of the %s, Gamma %.3g f* %.3g N %g, lambda %.2f",
+                 have_bot ? "top and bottom" : "top", sfile_gamma(f)[frames[m - 1]], in->fstar,
+                 in->depth, lam);
+        rc = plot_spectra(o, k, pt, have_bot ? pb : NULL, len, k0, iu > 0 ? ku : 0, title);
+    }
+free_k:
+    free(k); free(pt); free(pb);
+done:
+    spec_acc_destroy(st);
+    spec_acc_destroy(sb);
+    free(frames); free(cycles); free(top); free(bot); free(buf);
+    return rc;
+}
+
+/* 3D: radially averaged spectrum of <z>(x, y). */
+static int cmd_wavelength(sfile *f, const opts *o_in)
+{
+    const sfile_info *in = sfile_get_info(f);
+    if (!use_2d(in, o_in)) return cmd_psd(f, o_in, 1);
+    opts oo = *o_in, *o = &oo;
+    if (o->before_landing && isnan(o->at_phase)) {
+        o->at_phase = landing_phase(f, o);
+        if (isnan(o->at_phase))
+            return bad("%s: --before-landing needs positions and >= 4 frames per cycle",
+                       sfile_path(f));
+        summary("before landing: plate phase %.4f", o->at_phase);
+    }
+    char err[ERRLEN];
+    source s;
+    int r = source_init(&s, f, o, err, sizeof err);
+    if (r) { source_free(&s); return r == 2 ? bad("%s", err) : failure(err); }
+    size_t nc = (size_t)s.g.nx * s.g.ny;
+    double *h = malloc(nc * sizeof *h);
+    int64_t *frames = malloc(in->nframes * sizeof *frames), *cycles = malloc(in->nframes * sizeof *cycles);
+    spec_acc *sp = NULL;
+    int rc = 1;
+    double *k = NULL, *p = NULL;
+    if (!h || !frames || !cycles) { rc = failure("out of memory"); goto done; }
+    if (spec_acc_create(s.g.nx, s.g.ny, s.g.lx, s.g.ly, &sp, err, sizeof err)) {
+        rc = failure(err);
+        goto done;
+    }
+    int64_t m = pick_frames(f, o, frames, cycles);
+    for (int64_t q = 0; q < m; q++) {
+        if (source_heights(&s, frames[q], h, err, sizeof err)) { rc = failure(err); goto done; }
+        spec_acc_add(sp, h);
+    }
+    int len = spec_acc_len(sp);
+    k = malloc(len * sizeof *k);
+    p = malloc(len * sizeof *p);
+    if (!k || !p) { rc = failure("out of memory"); goto done; }
+    if (spec_acc_result(sp, k, p)) { rc = bad("%s: no frame to analyse", sfile_path(f)); goto done; }
+    double k0, p0;
+    spec_peak(k, p, len, 2, len - 1, &k0, &p0);
+    double lam = 2 * PI / k0, law = law_lambda(in->fstar, in->depth);
+    summary("file: %s", sfile_path(f));
+    summary("grid: %d x %d cells of %.3g x %.3g (%s), frames averaged: %d", s.g.nx, s.g.ny,
+            s.g.dx, s.g.dy, s.from_field ? "mean_height field" : "binned positions",
+            spec_acc_count(sp));
+    summary("k0 (radial peak): %.5f  lambda: %.4f sigma  lambda/H: %.4f", k0, lam, lam / in->depth);
+    summary("law lambda/H = 1 + 1.1 f*^-1.32 at f* = %g: %.4f  (measured/law %.3f)", in->fstar,
+            law / in->depth, lam / law);
+    int cl;
+    FILE *csv = open_csv(o, &cl);
+    if (!csv) { rc = failure("cannot open CSV output"); goto done; }
+    fprintf(csv, "k,psd_radial\n");
+    for (int i = 1; i < len; i++) fprintf(csv, "%.8g,%.8g\n", k[i], p[i]);
+    rc = finish_csv(csv, cl, o->out);
+    if (!rc && o->plot) {
+        char title[256];
+        snprintf(title, sizeof title, "radial PSD of <z>(x,y), f* %.3g N %g, lambda %.2f",
+                 in->fstar, in->depth, lam);
+        rc = plot_spectra(o, k, p, NULL, len, k0, 0, title);
+    }
+done:
+    spec_acc_destroy(sp);
+    source_free(&s);
+    free(h); free(frames); free(cycles); free(k); free(p);
+    return rc;
+}
+
+/* ---------------------------------------------------------------- com */
+
+static int cmd_com(sfile *f, const opts *o)
+{
+    const sfile_info *in = sfile_get_info(f);
+    char err[ERRLEN];
+    if (!in->has_positions)
+        return bad("%s: com needs particle positions (scene [output] store = positions)",
+                   sfile_path(f));
+    double xs[MAX_X];
+    int nw = o->nx_list;
+    if (nw) memcpy(xs, o->xs, nw * sizeof *xs);
+    else {
+        /* Default: a quarter and three quarters across (cylinders start at -D/2). */
+        double x0 = in->cylinder ? -0.5 * in->lx : 0;
+        nw = 2;
+        xs[0] = x0 + 0.25 * in->lx;
+        xs[1] = x0 + 0.75 * in->lx;
+    }
+    int64_t T = in->nframes;
+    float *buf = malloc((size_t)in->n * 3 * sizeof *buf);
+    double *t = malloc(T * sizeof *t), *zp = malloc(T * sizeof *zp);
+    double *z = malloc((size_t)T * (nw + 1) * sizeof *z);
+    int rc = 1;
+    if (!buf || !t || !zp || !z) { rc = failure("out of memory"); goto done; }
+    int64_t m = 0;
+    for (int64_t fr = 0; fr < T; fr++) {
+        if (sfile_cycle(f)[fr] < o->from) continue;
+        if (sfile_read_positions(f, fr, buf, err, sizeof err)) { rc = failure(err); goto done; }
+        double sum[MAX_X + 1] = {0}, cnt[MAX_X + 1] = {0};
+        for (int64_t p = 0; p < in->n; p++) {
+            double x = buf[3 * p], zz = buf[3 * p + 2];
+            if (isnan(zz)) continue;
+            sum[nw] += zz;
+            cnt[nw] += 1;
+            for (int w = 0; w < nw; w++) {
+                double d = x - xs[w];
+                if (!in->cylinder) d -= in->lx * floor(d / in->lx + 0.5); /* periodic distance */
+                if (fabs(d) <= 0.5 * o->width) { sum[w] += zz; cnt[w] += 1; }
+            }
+        }
+        t[m] = sfile_cycle(f)[fr];
+        zp[m] = sfile_plate(f)[fr];
+        for (int w = 0; w <= nw; w++) z[m * (nw + 1) + w] = cnt[w] ? sum[w] / cnt[w] : NAN;
+        m++;
+    }
+    int cl;
+    FILE *csv = open_csv(o, &cl);
+    if (!csv) { rc = failure("cannot open CSV output"); goto done; }
+    summary("file: %s  frames: %lld  windows: %d of width %g", sfile_path(f), (long long)m, nw,
+            o->width);
+    fprintf(csv, "t_over_T,plate");
+    for (int w = 0; w < nw; w++) fprintf(csv, ",com_x%g", xs[w]);
+    fprintf(csv, ",com_all\n");
+    for (int64_t q = 0; q < m; q++) {
+        fprintf(csv, "%.6f,%.6f", t[q], zp[q]);
+        for (int w = 0; w <= nw; w++) fprintf(csv, ",%.6f", z[q * (nw + 1) + w]);
+        fputc('\n', csv);
+    }
+    rc = finish_csv(csv, cl, o->out);
+    if (!rc && o->plot) {
+        plot *p;
+        if (plot_create(1000, 500, 1, &p, err, sizeof err)) { rc = failure(err); goto done; }
+        char title[200];
+        snprintf(title, sizeof title, "centre of mass, Gamma %.3g f* %.3g N %g",
+                 sfile_gamma(f)[T - 1], in->fstar, in->depth);
+        plot_labels(p, 0, title, "t / T", "z / sigma");
+        plot_line(p, 0, t, zp, m, plot_style_line(0, 0, 0, 1.2, PLOT_SOLID), "plate");
+        double *col = malloc(m * sizeof *col);
+        const double rgb[4][3] = {{0.85, 0.1, 0.1}, {0.1, 0.3, 0.85}, {0.1, 0.6, 0.2}, {0.6, 0.3, 0.7}};
+        for (int w = 0; col && w < nw; w++) {
+            for (int64_t q = 0; q < m; q++) col[q] = z[q * (nw + 1) + w];
+            char lab[64];
+            snprintf(lab, sizeof lab, "%c: x = %g", 'A' + w, xs[w]);
+            plot_line(p, 0, t, col, m, plot_style_line(rgb[w % 4][0], rgb[w % 4][1],
+                      rgb[w % 4][2], 1.5, w % 2 ? PLOT_DASHED : PLOT_SOLID), lab);
+        }
+        free(col);
+        if (plot_write_png(p, o->plot, err, sizeof err)) rc = failure(err);
+        plot_destroy(p);
+    }
+done:
+    free(buf); free(t); free(zp); free(z);
+    return rc;
+}
+
+/* ---------------------------------------------------------------- landings */
+
+/* Which cycles does the plate push the layer? Measured in windows along x (a
+ * layer with kinks holds regions of both parities, so a global count would see
+ * a landing every cycle). The criterion is the impulse the plate gives the
+ * window's grains in the cycle, per unit mass, in units of g T:
+ *     J_c = [v_cm(t_{c+1}) - v_cm(t_c) + g (t_{c+1} - t_c)] / (g T),
+ * from Newton's law for the window's centre of mass (gravity and the plate
+ * are the only vertical forces; grain-grain impulses cancel in the sum, up to
+ * the exchange with the neighbouring windows). Its mean over cycles is 1 in
+ * any steady state (the plate carries the layer's weight): a layer landing
+ * every cycle gets J ~ 1 each cycle (f/2; Period 2, n = 1 alternates, e.g.
+ * 1.4, 0.6), one landing every other cycle gets J ~ 2, 0, 2, 0 (f/4,
+ * Period n = 2). Cycle c runs from the take-off phase asin(1/Gamma)/(2 pi) of
+ * c to that of c + 1 (DESIGN.md s.8), when the layer is leaving the plate, so
+ * that one contact is not split between two cycles. A cycle is "pushed" when
+ * J_c > 1/2. v_cm is the window's mean v_z (velocities stored) or the central
+ * difference of its centre-of-mass height (positions only). Also reported:
+ * the largest fraction of a monolayer of the window touching the plate
+ * (z - 1/2 - z_p < contact) in the cycle, which counts grazing contacts too. */
+typedef struct land_win {
+    int nw;
+    double xs[MAX_X];
+    double *zc, *vz, *touch;   /* [frame][window] */
+} land_win;
+
+static int land_pass(sfile *f, const opts *o, land_win *a, char *err, size_t errlen)
+{
+    const sfile_info *in = sfile_get_info(f);
+    int64_t T = in->nframes;
+    float *buf = malloc((size_t)in->n * 3 * sizeof *buf);
+    float *vel = in->has_velocities ? malloc((size_t)in->n * 3 * sizeof *vel) : NULL;
+    if (!buf || (in->has_velocities && !vel)) { free(buf); snprintf(err, errlen, "out of memory"); return -1; }
+    double mono = (in->dimension == 2 ? 1.0 : in->ly) * o->width;
+    for (int64_t fr = 0; fr < T; fr++) {
+        if (sfile_read_positions(f, fr, buf, err, errlen) ||
+            (vel && sfile_read_velocities(f, fr, vel, err, errlen))) { free(buf); free(vel); return -1; }
+        double zp = sfile_plate(f)[fr];
+        double sz[MAX_X] = {0}, sv[MAX_X] = {0}, cnt[MAX_X] = {0}, near[MAX_X] = {0};
+        for (int64_t p = 0; p < in->n; p++) {
+            double x = buf[3 * p], z = buf[3 * p + 2];
+            if (isnan(z)) continue;
+            for (int w = 0; w < a->nw; w++) {
+                double d = x - a->xs[w];
+                if (!in->cylinder) d -= in->lx * floor(d / in->lx + 0.5); /* periodic distance */
+                if (fabs(d) > 0.5 * o->width) continue;
+                sz[w] += z;
+                if (vel) sv[w] += vel[3 * p + 2];
+                cnt[w] += 1;
+                near[w] += z - 0.5 - zp < o->contact;
+            }
+        }
+        for (int w = 0; w < a->nw; w++) {
+            size_t k = (size_t)fr * a->nw + w;
+            a->zc[k] = cnt[w] ? sz[w] / cnt[w] : NAN;
+            a->vz[k] = cnt[w] && vel ? sv[w] / cnt[w] : NAN;
+            a->touch[k] = near[w] / mono;
+        }
+    }
+    free(buf);
+    free(vel);
+    if (!in->has_velocities) {
+        /* v = dz/dt by central differences: exact on a free-flight parabola. */
+        const double *t = sfile_time(f);
+        for (int64_t fr = 0; fr < T; fr++)
+            for (int w = 0; w < a->nw; w++) {
+                int64_t lo = fr > 0 ? fr - 1 : fr, hi = fr + 1 < T ? fr + 1 : fr;
+                a->vz[(size_t)fr * a->nw + w] = hi > lo ?
+                    (a->zc[(size_t)hi * a->nw + w] - a->zc[(size_t)lo * a->nw + w]) / (t[hi] - t[lo]) : NAN;
+            }
+    }
+    return 0;
+}
+
+static int cmd_landings(sfile *f, const opts *o)
+{
+    const sfile_info *in = sfile_get_info(f);
+    char err[ERRLEN];
+    if (!in->has_positions)
+        return bad("%s: landings needs particle positions (scene [output] store = positions)",
+                   sfile_path(f));
+    const double *cy = sfile_cycle(f), *t = sfile_time(f);
+    int64_t T = in->nframes;
+    double g0 = sfile_gamma(f)[T - 1];
+    double to = g0 > 1 ? asin(1.0 / g0) / (2 * PI) : 0;
+    land_win a = {0};
+    if (o->nx_list) {
+        a.nw = o->nx_list;
+        memcpy(a.xs, o->xs, a.nw * sizeof *a.xs);
+    } else {
+        a.nw = 8; /* default: 8 windows evenly over the box */
+        double x0 = in->cylinder ? -0.5 * in->lx : 0;
+        for (int w = 0; w < a.nw; w++) a.xs[w] = x0 + (w + 0.5) * in->lx / a.nw;
+    }
+    size_t nfw = (size_t)T * a.nw;
+    a.zc = malloc(nfw * sizeof(double));
+    a.vz = malloc(nfw * sizeof(double));
+    a.touch = malloc(nfw * sizeof(double));
+    int64_t *bound = malloc((T + 2) * sizeof *bound);
+    int64_t *cnum = malloc((T + 2) * sizeof *cnum);
+    double *J = NULL, *tmax = NULL, *xsc = NULL, *ysc = NULL;
+    int rc = 1;
+    if (!a.zc || !a.vz || !a.touch || !bound || !cnum) { rc = failure("out of memory"); goto done; }
+    if (land_pass(f, o, &a, err, sizeof err)) { rc = failure(err); goto done; }
+    /* Boundary frames: the first frame at or after each take-off phase. */
+    int64_t nb = 0;
+    for (int64_t fr = 0; fr < T; fr++) {
+        double c = floor(cy[fr] - to + 1e-9);
+        if (c + 1e-9 < o->from) continue;
+        if (nb == 0 || (int64_t)c != cnum[nb - 1]) { bound[nb] = fr; cnum[nb] = (int64_t)c; nb++; }
+    }
+    int64_t nc = nb - 1; /* complete cycles */
+    if (nc < 2) { rc = bad("%s: fewer than two whole drive cycles after --from", sfile_path(f)); goto done; }
+    J = malloc((size_t)nc * a.nw * sizeof *J);
+    tmax = calloc((size_t)nc * a.nw, sizeof *tmax);
+    xsc = malloc((size_t)nc * a.nw * sizeof *xsc);
+    ysc = malloc((size_t)nc * a.nw * sizeof *ysc);
+    if (!J || !tmax || !xsc || !ysc) { rc = failure("out of memory"); goto done; }
+    double P = in->period;
+    for (int64_t c = 0; c < nc; c++)
+        for (int w = 0; w < a.nw; w++) {
+            int64_t f0 = bound[c], f1 = bound[c + 1];
+            size_t k = (size_t)c * a.nw + w;
+            J[k] = (a.vz[(size_t)f1 * a.nw + w] - a.vz[(size_t)f0 * a.nw + w] + (t[f1] - t[f0])) / P;
+            for (int64_t fr = f0; fr < f1; fr++)
+                if (a.touch[(size_t)fr * a.nw + w] > tmax[k]) tmax[k] = a.touch[(size_t)fr * a.nw + w];
+        }
+    int cl;
+    FILE *csv = open_csv(o, &cl);
+    if (!csv) { rc = failure("cannot open CSV output"); goto done; }
+    fprintf(csv, "cycle");
+    for (int w = 0; w < a.nw; w++) fprintf(csv, ",impulse_x%g,pushed_x%g,touch_x%g", a.xs[w], a.xs[w], a.xs[w]);
+    fputc('\n', csv);
+    for (int64_t c = 0; c < nc; c++) {
+        fprintf(csv, "%lld", (long long)cnum[c]);
+        for (int w = 0; w < a.nw; w++) {
+            size_t k = (size_t)c * a.nw + w;
+            fprintf(csv, ",%.4f,%d,%.3f", J[k], J[k] > 0.5, tmax[k]);
+        }
+        fputc('\n', csv);
+    }
+    rc = finish_csv(csv, cl, o->out);
+    summary("file: %s  cycles %lld..%lld  Gamma %.3g f* %.3g N %g  (%s)", sfile_path(f),
+            (long long)cnum[0], (long long)cnum[nc - 1], g0, in->fstar, in->depth,
+            in->has_velocities ? "v from velocities" : "v from positions");
+    summary("cycle c runs from take-off phase %.4f of c to that of c + 1; window width %g", to, o->width);
+    summary("J = plate impulse per unit mass in the cycle / (g T); pushed (P) when J > 1/2");
+    int n_alt = 0, n_every = 0;
+    double jpar_all[2] = {0, 0};
+    int npar_all[2] = {0, 0};
+    for (int w = 0; w < a.nw; w++) {
+        char pat[1024];
+        int pl = 0;
+        double js[2] = {0, 0};
+        int ns[2] = {0, 0}, pushed[2] = {0, 0};
+        for (int64_t c = 0; c < nc; c++) {
+            size_t k = (size_t)c * a.nw + w;
+            if (pl < (int)sizeof pat - 1) pat[pl++] = J[k] > 0.5 ? 'P' : '.';
+            if (c < nc / 2) continue; /* second half only: the start is a transient */
+            int par = (int)(((cnum[c] % 2) + 2) % 2);
+            js[par] += J[k];
+            ns[par]++;
+            pushed[par] += J[k] > 0.5;
+        }
+        pat[pl] = 0;
+        for (int q = 0; q < 2; q++) { jpar_all[q] += js[q]; npar_all[q] += ns[q]; }
+        const char *v = "irregular";
+        if (pushed[0] + pushed[1] >= ns[0] + ns[1] - 1) { v = "every cycle"; n_every++; }
+        else if ((pushed[0] >= ns[0] - 1 && pushed[1] <= 1) || (pushed[1] >= ns[1] - 1 && pushed[0] <= 1)) {
+            v = pushed[0] > pushed[1] ? "every other cycle (even)" : "every other cycle (odd)";
+            n_alt++;
+        }
+        summary("x = %7.2f: %s  2nd half: <J> even %.2f odd %.2f, %s", a.xs[w], pat,
+                ns[0] ? js[0] / ns[0] : NAN, ns[1] ? js[1] / ns[1] : NAN, v);
+    }
+    summary("verdict: %d of %d windows pushed every other cycle (f/4, n = 2), %d every cycle",
+            n_alt, a.nw, n_every);
+    /* Plate collisions per grain per cycle (stored cumulative event count): the
+     * cost driver of the event-driven run (DESIGN.md s.4), not a landing test. */
+    const double *ev = sfile_plate_events(f);
+    if (!isnan(ev[bound[0]]) && !isnan(ev[bound[nc]]))
+        summary("plate collisions per grain per cycle (whole layer): %.3f",
+                (ev[bound[nc]] - ev[bound[0]]) / ((double)in->n * nc));
+    if (!rc && o->plot) {
+        plot *p;
+        if (plot_create(1000, 800, 2, &p, err, sizeof err)) { rc = failure(err); goto done; }
+        size_t m = 0;
+        for (int64_t c = 0; c < nc; c++)
+            for (int w = 0; w < a.nw; w++)
+                if (J[(size_t)c * a.nw + w] > 0.5) { xsc[m] = (double)cnum[c]; ysc[m++] = a.xs[w]; }
+        plot_labels(p, 0, "cycles in which the plate pushes each window (J > 1/2)", "cycle",
+                    "window centre x / sigma");
+        plot_xrange(p, 0, cnum[0] - 0.5, cnum[nc - 1] + 0.5);
+        if (m) plot_scatter(p, 0, xsc, ysc, m, plot_style_marker(0.1, 0.1, 0.1, 4), NULL);
+        plot_labels(p, 1, "plate impulse per cycle, J / (g T)", "cycle", "J");
+        const double rgb[4][3] = {{0.85, 0.1, 0.1}, {0.1, 0.3, 0.85}, {0.1, 0.6, 0.2}, {0.6, 0.3, 0.7}};
+        for (int w = 0; w < a.nw && w < 4; w++) {
+            for (int64_t c = 0; c < nc; c++) { xsc[c] = (double)cnum[c]; ysc[c] = J[(size_t)c * a.nw + w]; }
+            char lab[64];
+            snprintf(lab, sizeof lab, "x = %g", a.xs[w]);
+            plot_line(p, 1, xsc, ysc, nc, plot_style_line(rgb[w][0], rgb[w][1], rgb[w][2], 1.5,
+                      PLOT_SOLID), lab);
+        }
+        plot_hline(p, 1, 0.5, plot_style_line(0.4, 0.4, 0.4, 1, PLOT_DOTTED), NULL);
+        if (plot_write_png(p, o->plot, err, sizeof err)) rc = failure(err);
+        plot_destroy(p);
+    }
+done:
+    free(a.zc); free(a.vz); free(a.touch); free(bound); free(cnum);
+    free(J); free(tmax); free(xsc); free(ysc);
+    return rc;
+}
+
+/* ---------------------------------------------------------------- phase, bubbles */
+
+/* Staggered, smoothed local phase field per analysed cycle.
+ * heights: all strobed frames' column heights (m x nc). */
+typedef struct phase_run {
+    source s;
+    int64_t m;              /* strobed cycles */
+    int64_t *frames, *cycles;
+    double *h;              /* m x ncell */
+    double phase;           /* plate phase used */
+    double smooth;          /* sigma */
+} phase_run;
+
+static void phase_run_free(phase_run *r)
+{
+    source_free(&r->s);
+    free(r->frames); free(r->cycles); free(r->h);
+}
+
+/* Mean |s| (unsmoothed stagger) over the grid and the strobed cycles h[m][nc]:
+ * how strongly the layer shows a 2T-periodic motion at the strobe phase the
+ * heights were sampled at (used to pick that phase automatically). */
+static double stagger_strength(const double *h, int64_t m, size_t nc, const int64_t *cyc)
+{
+    double sum = 0;
+    long cnt = 0;
+    for (int64_t q = 1; q + 1 < m; q++) {
+        if (cyc[q + 1] - cyc[q - 1] != 2) continue;
+        for (size_t c = 0; c < nc; c++) {
+            double v = h[q * nc + c] - 0.5 * (h[(q - 1) * nc + c] + h[(q + 1) * nc + c]);
+            if (!isnan(v)) { sum += fabs(v); cnt++; }
+        }
+    }
+    return cnt ? sum / cnt : 0;
+}
+
+static int load_strobe(phase_run *r, sfile *f, const opts *o, double ph, char *err, size_t errlen)
+{
+    const sfile_info *in = sfile_get_info(f);
+    size_t nc = (size_t)r->s.g.nx * r->s.g.ny;
+    int64_t k = sfile_strobe(f, ph, r->frames, r->cycles, in->nframes);
+    r->m = 0;
+    for (int64_t q = 0; q < k; q++) {
+        if (sfile_cycle(f)[r->frames[q]] < o->from) continue;
+        r->frames[r->m] = r->frames[q];
+        r->cycles[r->m] = r->cycles[q];
+        if (source_heights(&r->s, r->frames[r->m], r->h + r->m * nc, err, errlen)) return -1;
+        r->m++;
+    }
+    return 0;
+}
+
+static int phase_run_init(phase_run *r, sfile *f, const opts *o, char *err, size_t errlen)
+{
+    memset(r, 0, sizeof *r);
+    const sfile_info *in = sfile_get_info(f);
+    int rc = source_init(&r->s, f, o, err, errlen);
+    if (rc) return rc;
+    size_t nc = (size_t)r->s.g.nx * r->s.g.ny;
+    r->frames = malloc(in->nframes * sizeof *r->frames);
+    r->cycles = malloc(in->nframes * sizeof *r->cycles);
+    int64_t maxc = (int64_t)ceil(sfile_cycle(f)[in->nframes - 1]) + 2;
+    r->h = malloc((size_t)maxc * nc * sizeof *r->h);
+    if (!r->frames || !r->cycles || !r->h) { snprintf(err, errlen, "out of memory"); return 1; }
+    r->smooth = isnan(o->smooth) ? law_lambda(in->fstar, in->depth) : o->smooth;
+    if (!isnan(o->at_phase)) {
+        r->phase = o->at_phase;
+        if (load_strobe(r, f, o, r->phase, err, errlen)) return 1;
+    } else {
+        /* Try each stored phase of one cycle; keep the one with the largest
+         * 2T-periodic signal (where even and odd cycles differ most). */
+        const double *cy = sfile_cycle(f);
+        double dc = in->nframes > 1 ? cy[1] - cy[0] : 1;
+        int per = dc > 0 && dc < 1 ? (int)floor(1.0 / dc + 0.5) : 1;
+        if (per > 32) per = 32;
+        double best = -1, bestph = 0;
+        for (int k = 0; k < per; k++) {
+            double ph = cy[0] + k * dc;
+            ph -= floor(ph);
+            if (load_strobe(r, f, o, ph, err, errlen)) return 1;
+            double sgt = stagger_strength(r->h, r->m, nc, r->cycles);
+            if (sgt > best) { best = sgt; bestph = ph; }
+        }
+        r->phase = bestph;
+        if (load_strobe(r, f, o, r->phase, err, errlen)) return 1;
+    }
+    if (r->m < 3) {
+        snprintf(err, errlen, "%s: phase needs frames at one plate phase in at least 3 "
+                 "consecutive cycles (found %lld)", sfile_path(f), (long long)r->m);
+        return 2;
+    }
+    return 0;
+}
+
+/* Smoothed staggered field of strobed cycle q (1 <= q <= m-2), into s. */
+static int phase_field(const phase_run *r, int64_t q, double *s)
+{
+    const grid *g = &r->s.g;
+    size_t nc = (size_t)g->nx * g->ny;
+    if (r->cycles[q + 1] - r->cycles[q - 1] != 2) return 1; /* a gap in the cycles */
+    phase_stagger(r->h + (q - 1) * nc, r->h + q * nc, r->h + (q + 1) * nc, nc, r->cycles[q], s);
+    /* Box half-width: the window W spans 2 r + 1 cells ~ W. */
+    int rx = (int)floor(0.5 * r->smooth / g->dx), ry = g->ny > 1 ? (int)floor(0.5 * r->smooth / g->dy) : 0;
+    return phase_smooth(s, g->nx, g->ny, rx, ry, g->periodic) ? -1 : 0;
+}
+
+static int cmd_phase(sfile *f, const opts *o, int bubbles)
+{
+    const sfile_info *in = sfile_get_info(f);
+    char err[ERRLEN];
+    phase_run r;
+    int rc = phase_run_init(&r, f, o, err, sizeof err);
+    if (rc) { phase_run_free(&r); return rc == 2 ? bad("%s", err) : failure(err); }
+    const grid *g = &r.s.g;
+    size_t nc = (size_t)g->nx * g->ny;
+    double *s = malloc(nc * sizeof *s);
+    double *kx = malloc(nc * sizeof *kx);
+    phase_tracker *tr = NULL;
+    double min_area = !isnan(o->min_area) ? o->min_area
+                    : g->ny > 1 ? 0.5 * r.smooth * r.smooth : 0.5 * r.smooth * g->dy;
+    /* Kink scatter for the plot (1D): x against cycle. */
+    size_t nk = 0, capk = 1024;
+    double *kxs = malloc(capk * sizeof *kxs), *kcs = malloc(capk * sizeof *kcs);
+    int cl = 0;
+    FILE *csv = NULL;
+    rc = 1;
+    if (!s || !kx || !kxs || !kcs) { rc = failure("out of memory"); goto done; }
+    if (phase_tracker_create(g->nx, g->ny, g->dx, g->dy, g->periodic, min_area, &tr, err,
+                             sizeof err)) { rc = failure(err); goto done; }
+    csv = open_csv(o, &cl);
+    if (!csv) { rc = failure("cannot open CSV output"); goto done; }
+    if (!bubbles) fprintf(csv, g->ny == 1 ? "cycle,kinks,kink_x\n" : "cycle,kink_length,background\n");
+    else fprintf(csv, "cycle,id,area,cx,cy\n");
+    size_t rows_done = 0;
+    int64_t used = 0;
+    for (int64_t q = 1; q + 1 < r.m; q++) {
+        int e = phase_field(&r, q, s);
+        if (e < 0) { rc = failure("out of memory"); goto done; }
+        if (e > 0) continue;
+        if (phase_tracker_add(tr, r.cycles[q], s)) { rc = failure("out of memory"); goto done; }
+        used++;
+        if (!bubbles) {
+            if (g->ny == 1) {
+                int n = phase_kinks_1d(s, g->nx, g->dx, kx, (int)nc);
+                fprintf(csv, "%lld,%d,", (long long)r.cycles[q], n);
+                for (int i = 0; i < n && i < (int)nc; i++) {
+                    fprintf(csv, "%s%.3f", i ? " " : "", kx[i] + g->x0);
+                    if (nk == capk) {
+                        capk *= 2;
+                        double *a = realloc(kxs, capk * sizeof *a), *b = realloc(kcs, capk * sizeof *b);
+                        if (!a || !b) { free(a ? a : kxs); free(b ? b : kcs); kxs = kcs = NULL;
+                                        rc = failure("out of memory"); goto done; }
+                        kxs = a;
+                        kcs = b;
+                    }
+                    kxs[nk] = kx[i] + g->x0;
+                    kcs[nk++] = (double)r.cycles[q];
+                }
+                fputc('\n', csv);
+            } else {
+                fprintf(csv, "%lld,%.3f,%d\n", (long long)r.cycles[q],
+                        phase_kink_length(s, g->nx, g->ny, g->dx, g->dy, g->periodic),
+                        phase_tracker_background(tr));
+            }
+        } else {
+            size_t nr;
+            const phase_row *rows = phase_tracker_rows(tr, &nr);
+            for (; rows_done < nr; rows_done++)
+                fprintf(csv, "%lld,%d,%.3f,%.3f,%.3f\n", (long long)rows[rows_done].cycle,
+                        rows[rows_done].id, rows[rows_done].area, rows[rows_done].cx + g->x0,
+                        rows[rows_done].cy + g->y0);
+        }
+    }
+    phase_census cen;
+    phase_tracker_census(tr, &cen);
+    summary("file: %s  Gamma %.3g f* %.3g N %g", sfile_path(f), sfile_gamma(f)[in->nframes - 1],
+            in->fstar, in->depth);
+    summary("local phase: sign of (-1)^c [h_c - (h_{c-1} + h_{c+1})/2], h = column centre-of-"
+            "mass height - z_p at plate phase %.4f, smoothed over %.3g sigma", r.phase, r.smooth);
+    summary("grid: %d x %d cells of %.3g x %.3g sigma (%s); cycles analysed: %lld", g->nx, g->ny,
+            g->dx, g->dy, r.s.from_field ? "mean_height field" : "binned positions",
+            (long long)used);
+    summary("mean kink length per cycle: %.3f sigma (%s)", cen.mean_kink_length,
+            g->ny == 1 ? "= kinks x Ly" : "2D");
+    summary("background phase flips: %d", cen.flips);
+    if (bubbles) {
+        summary("bubbles (min area %.3g sigma^2): %d seen, %d at start, %d nucleated, %d splits",
+                min_area, cen.bubbles, cen.at_start, cen.nucleations, cen.splits);
+        summary("nucleation rate: %.4g per cycle per sigma^2 (box area %.6g)", cen.rate, cen.box_area);
+        summary("completed lifetimes: %d, mean %.3g cycles; mean largest area %.4g sigma^2",
+                cen.completed, cen.mean_life, cen.mean_max_area);
+    }
+    rc = finish_csv(csv, cl, o->out);
+    csv = NULL;
+    if (!rc && o->plot) {
+        plot *p;
+        if (plot_create(1000, 600, 1, &p, err, sizeof err)) { rc = failure(err); goto done; }
+        if (!bubbles && g->ny == 1) {
+            plot_labels(p, 0, "kinks (local phase boundaries)", "x / sigma", "cycle");
+            plot_xrange(p, 0, g->x0, g->x0 + g->lx);
+            plot_scatter(p, 0, kxs, kcs, nk, plot_style_marker(0.1, 0.1, 0.1, 2.5), NULL);
+        } else {
+            size_t nr;
+            const phase_row *rows = phase_tracker_rows(tr, &nr);
+            double *x = malloc((nr + 1) * sizeof *x), *y = malloc((nr + 1) * sizeof *y);
+            if (x && y) {
+                for (size_t i = 0; i < nr; i++) { x[i] = (double)rows[i].cycle; y[i] = rows[i].area; }
+                plot_labels(p, 0, bubbles ? "phase bubble areas" : "phase bubble areas (2D)",
+                            "cycle", "area / sigma^2");
+                plot_scatter(p, 0, x, y, nr, plot_style_marker(0.8, 0.1, 0.1, 3), NULL);
+            }
+            free(x);
+            free(y);
+        }
+        if (plot_write_png(p, o->plot, err, sizeof err)) rc = failure(err);
+        plot_destroy(p);
+    }
+done:
+    if (csv) finish_csv(csv, cl, o->out);
+    phase_tracker_destroy(tr);
+    phase_run_free(&r);
+    free(s); free(kx); free(kxs); free(kcs);
+    return rc;
+}
+
+/* ---------------------------------------------------------------- table */
+
+#define TABLE_COLS 32
+#define TABLE_ROWS 100000
+
+static int split_csv(char *line, char **f, int cap)
+{
+    int n = 0;
+    for (char *p = line; n < cap; ) {
+        f[n++] = p;
+        char *c = strchr(p, ',');
+        if (!c) break;
+        *c = 0;
+        p = c + 1;
+    }
+    char *e = f[n - 1] + strcspn(f[n - 1], "\r\n");
+    *e = 0;
+    return n;
+}
+
+/* Plot CSV columns (a sweep's table): ycols against xcol, markers and lines. */
+static int cmd_table(const opts *o)
+{
+    if (!o->xcol || !o->ycols || !o->plot)
+        return bad("table: needs --xcol NAME, --ycols NAME[,NAME] and --plot FILE");
+    FILE *f = fopen(o->file, "r");
+    if (!f) return bad("%s: cannot open", o->file);
+    char line[4096], *fld[TABLE_COLS];
+    if (!fgets(line, sizeof line, f)) { fclose(f); return bad("%s: empty", o->file); }
+    int nf = split_csv(line, fld, TABLE_COLS);
+    char names[TABLE_COLS][64];
+    for (int i = 0; i < nf; i++) snprintf(names[i], sizeof names[i], "%s", fld[i]);
+    int xi = -1, yi[8], ny = 0;
+    for (int i = 0; i < nf; i++) if (!strcmp(names[i], o->xcol)) xi = i;
+    char ybuf[512], *save = NULL;
+    snprintf(ybuf, sizeof ybuf, "%s", o->ycols);
+    for (char *t = strtok_r(ybuf, ",", &save); t && ny < 8; t = strtok_r(NULL, ",", &save)) {
+        int k = -1;
+        for (int i = 0; i < nf; i++) if (!strcmp(names[i], t)) k = i;
+        if (k < 0) { fclose(f); return bad("%s: no column '%s'", o->file, t); }
+        yi[ny++] = k;
+    }
+    if (xi < 0) { fclose(f); return bad("%s: no column '%s'", o->file, o->xcol); }
+    double *x = malloc(TABLE_ROWS * sizeof *x), *y = malloc((size_t)TABLE_ROWS * ny * sizeof *y);
+    size_t n = 0;
+    if (!x || !y) { fclose(f); free(x); free(y); return failure("out of memory"); }
+    while (n < TABLE_ROWS && fgets(line, sizeof line, f)) {
+        if (line[0] == '#' || line[0] == '\n') continue;
+        int m = split_csv(line, fld, TABLE_COLS);
+        if (m <= xi) continue;
+        x[n] = strtod(fld[xi], NULL);
+        for (int k = 0; k < ny; k++) y[k * TABLE_ROWS + n] = yi[k] < m ? strtod(fld[yi[k]], NULL) : NAN;
+        n++;
+    }
+    fclose(f);
+    char err[ERRLEN];
+    plot *p;
+    int rc = 0;
+    if (plot_create(900, 560, 1, &p, err, sizeof err)) { free(x); free(y); return failure(err); }
+    plot_labels(p, 0, o->title ? o->title : o->file, o->xlabel ? o->xlabel : o->xcol,
+                o->ylabel ? o->ylabel : o->ycols);
+    const double rgb[4][3] = {{0.85, 0.1, 0.1}, {0.1, 0.3, 0.85}, {0.1, 0.6, 0.2}, {0.6, 0.3, 0.7}};
+    for (int k = 0; k < ny; k++) {
+        const double *c = rgb[k % 4];
+        plot_line(p, 0, x, y + k * TABLE_ROWS, n, plot_style_line(c[0], c[1], c[2], 1.5,
+                  k ? PLOT_DASHED : PLOT_SOLID), names[yi[k]]);
+        plot_scatter(p, 0, x, y + k * TABLE_ROWS, n, plot_style_marker(c[0], c[1], c[2], 4), NULL);
+    }
+    if (plot_write_png(p, o->plot, err, sizeof err)) rc = failure(err);
+    plot_destroy(p);
+    free(x);
+    free(y);
+    return rc;
+}
+
+int main(int argc, char **argv)
+{
+    opts o;
+    int rc = parse_args(argc, argv, &o);
+    if (rc) return rc;
+    if (!strcmp(o.cmd, "table")) return cmd_table(&o);
+    char err[ERRLEN];
+    sfile *f;
+    if (sfile_open(o.file, &f, err, sizeof err)) return bad("%s", err);
+    if (!strcmp(o.cmd, "psd")) rc = cmd_psd(f, &o, 0);
+    else if (!strcmp(o.cmd, "wavelength")) rc = cmd_wavelength(f, &o);
+    else if (!strcmp(o.cmd, "com")) rc = cmd_com(f, &o);
+    else if (!strcmp(o.cmd, "landings")) rc = cmd_landings(f, &o);
+    else if (!strcmp(o.cmd, "phase")) rc = cmd_phase(f, &o, 0);
+    else rc = cmd_phase(f, &o, 1);
+    sfile_close(f);
+    return rc;
+}

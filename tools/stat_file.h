@@ -1,0 +1,71 @@
+/* stat_file: read-only access to a run store sim.h5 (docs/FORMAT.md) for granstat.
+ *
+ * At open it reads the box, the scene parameters granstat needs and the
+ * per-frame observables (time, cycle, plate phase, plate position, Gamma,
+ * cumulative plate-collision count); particle frames and view fields are read
+ * one frame at a time on demand. A file still being written ("running") is
+ * read up to its last complete frame: the frame count is the smallest length
+ * of the datasets granstat uses.
+ *
+ *   sfile *f;
+ *   if (sfile_open("sim.h5", &f, err, sizeof err)) ...
+ *   const sfile_info *in = sfile_get_info(f);
+ *   sfile_read_positions(f, frame, xyz, err, sizeof err);
+ *   sfile_close(f);
+ *
+ * Errors: 0, or -1 with one line naming the file and the dataset at fault.
+ */
+#ifndef GS_STAT_FILE_H
+#define GS_STAT_FILE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+typedef struct sfile sfile;
+
+typedef struct sfile_info {
+    int dimension;        /* 2 or 3 (/parameters/layer dimension) */
+    int cylinder;         /* geometry = cylinder */
+    double lx, ly;        /* box edges (cylinder: D, D) */
+    double depth;         /* N */
+    double fstar, gamma;  /* /parameters/drive (gamma: the scene's constant value) */
+    double period;        /* T */
+    double field_cell;    /* /parameters/output field_cell */
+    int64_t nframes;      /* complete frames */
+    int64_t n;            /* grains (0 when no particle data) */
+    int has_positions, has_velocities;
+} sfile_info;
+
+int sfile_open(const char *path, sfile **out, char *err, size_t errlen);
+void sfile_close(sfile *f);
+const sfile_info *sfile_get_info(const sfile *f);
+const char *sfile_path(const sfile *f);
+
+/* Per-frame arrays of length nframes (never NULL; plate_events may hold NaN
+ * when the file has no /observables/events/plate). */
+const double *sfile_time(const sfile *f);
+const double *sfile_cycle(const sfile *f);
+const double *sfile_phase(const sfile *f);
+const double *sfile_plate(const sfile *f);
+const double *sfile_gamma(const sfile *f);
+const double *sfile_plate_events(const sfile *f);
+
+/* xyz[n][3] of frame `frame` (lab frame, plate not subtracted). */
+int sfile_read_positions(sfile *f, int64_t frame, float *xyz, char *err, size_t errlen);
+int sfile_read_velocities(sfile *f, int64_t frame, float *v, char *err, size_t errlen);
+
+/* A 2D view field /observables/<name>/value[T][ny][nx]: 1 if present (fills
+ * nx, ny, cell, origin), 0 if not. */
+int sfile_field_shape(const sfile *f, const char *name, int *nx, int *ny,
+                      double cell[2], double origin[2]);
+int sfile_read_field(sfile *f, const char *name, int64_t frame, float *buf,
+                     char *err, size_t errlen);
+
+/* Stroboscopic selection: the frame nearest plate phase `phase` (in [0,1)) in
+ * each drive cycle, kept when within half a frame spacing of it. Writes up to
+ * `cap` frame indices and their integer cycle numbers c = round(cycle - phase);
+ * returns the count. */
+int64_t sfile_strobe(const sfile *f, double phase, int64_t *frames, int64_t *cycles,
+                     int64_t cap);
+
+#endif

@@ -1,0 +1,81 @@
+/* stat_phase: local phase of a period-2 (f/4) layer, kinks, phase bubbles and
+ * their tracking over drive cycles, for granstat phase / bubbles.
+ *
+ * Local phase (the choice granstat makes, docs/GRANSTAT.md): from the local
+ * centre-of-mass height h_c(x) - z_p of the grains in each column, sampled
+ * once per drive cycle c at one fixed plate phase, the staggered component
+ *   s_c(x) = (-1)^c [ h_c(x) - (h_{c-1}(x) + h_{c+1}(x)) / 2 ]
+ * is the part of the local motion that repeats every 2T. A region that lands
+ * on even cycles and one that lands on odd cycles are pi out of phase in this
+ * motion, so s has opposite signs on them; sign(s) is the local phase. The
+ * f/4 surface pattern itself (period 4T: a cos(k x) cos(pi c / 2)) enters s as
+ * (-1)^c a cos(k x) cos(pi c/2), which averages to zero over one wavelength,
+ * so s is box-smoothed over about one pattern wavelength before the sign is
+ * taken. Kinks are the zero crossings of the smoothed s; phase bubbles are the
+ * connected regions of the sign opposite to the largest connected region.
+ *
+ * Grid: nx x ny cells of dx x dy (quasi-2D: ny = 1, dy = Ly, so areas are in
+ * sigma^2 either way), periodic in x and y or not (cylinder; NaN cells are
+ * outside the layer and belong to no region). 4-connected regions.
+ */
+#ifndef GS_STAT_PHASE_H
+#define GS_STAT_PHASE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+/* s[i] = (-1)^c (h[i] - (hp[i] + hn[i])/2); NaN where any input is NaN. */
+void phase_stagger(const double *hp, const double *h, const double *hn, size_t n,
+                   int64_t c, double *s);
+
+/* Box mean over (2 rx + 1) x (2 ry + 1) cells, NaN cells ignored (and kept NaN);
+ * wraps when periodic. Returns -1 on allocation failure. */
+int phase_smooth(double *s, int nx, int ny, int rx, int ry, int periodic);
+
+/* Zero crossings of s along x in row 0 (periodic), linearly interpolated, in
+ * sigma from x = 0 at the left edge of cell 0 (cell i has centre (i+1/2) dx).
+ * Writes up to cap positions; returns the number found. */
+int phase_kinks_1d(const double *s, int nx, double dx, double *xk, int cap);
+
+/* Total kink length in 2D: cell edges between cells of opposite sign (x edges
+ * count dy, y edges dx). 1D (ny = 1): the number of kinks times dy. */
+double phase_kink_length(const double *s, int nx, int ny, double dx, double dy,
+                         int periodic);
+
+typedef struct phase_tracker phase_tracker;
+
+typedef struct phase_row {      /* one bubble in one cycle */
+    int64_t cycle;
+    int id;
+    double area;                /* sigma^2 */
+    double cx, cy;              /* centroid (periodic mean), sigma */
+} phase_row;
+
+typedef struct phase_census {
+    int64_t cycles;             /* cycles analysed */
+    double box_area;            /* sigma^2 of cells that hold the layer */
+    int bubbles;                /* distinct bubbles seen */
+    int at_start;               /* present in the first cycle (not nucleations) */
+    int nucleations;            /* born later, overlapping no earlier bubble */
+    int splits;                 /* born by splitting off an existing bubble */
+    int completed;              /* born and died within the run */
+    double rate;                /* nucleations / (cycles - 1) / box_area */
+    double mean_life;           /* mean lifetime (cycles) of completed bubbles; NaN if none */
+    double mean_max_area;       /* mean of each bubble's largest area; NaN if none */
+    double mean_kink_length;    /* per cycle, sigma */
+    int flips;                  /* cycles where the background phase changed sign */
+} phase_census;
+
+/* min_area: regions smaller than this (sigma^2) are noise, not bubbles. */
+int phase_tracker_create(int nx, int ny, double dx, double dy, int periodic,
+                         double min_area, phase_tracker **out, char *err, size_t errlen);
+void phase_tracker_destroy(phase_tracker *t);
+/* Add the smoothed staggered field s[ny][nx] of cycle `cycle` (increasing). */
+int phase_tracker_add(phase_tracker *t, int64_t cycle, const double *s);
+/* All rows so far (cycle order). */
+const phase_row *phase_tracker_rows(const phase_tracker *t, size_t *n);
+/* Background sign (+1/-1) of the last cycle added. */
+int phase_tracker_background(const phase_tracker *t);
+void phase_tracker_census(const phase_tracker *t, phase_census *c);
+
+#endif

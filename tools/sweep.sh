@@ -1,0 +1,123 @@
+#!/bin/sh
+# sweep.sh: parameter sweeps of Moon et al., PRE 65, 011301 (2002), with
+# gransim + granstat (docs/GRANSTAT.md).
+#
+#   tools/sweep.sh [--small] [--part a|b] [--build DIR] OUTDIR
+#
+# (a) wavelength against f* at N = 6, f* = 0.4, 0.6, 0.8, 1.0, in the f/2
+#     stripe regime (Gamma = 3.0), against lambda/H = 1 + 1.1 f*^-1.32:
+#     OUTDIR/wavelength.csv and wavelength.png.
+# (b) phase-bubble census against Gamma in a quasi-2D layer 1000 x 10, N = 6,
+#     f* = 0.9 (the paper: Gamma_pb = 6.7), Gamma = 6.0 .. 7.6:
+#     OUTDIR/bubbles.csv (nucleations per cycle per sigma^2, lifetimes, kink
+#     length, fraction of the layer pushed every other cycle) and bubbles.png.
+#
+# Full sizes: (a) quasi-2D 400 x 10, 200 cycles per f* (~10 CPU-s per cycle,
+# ~2 CPU-hours); (b) 1000 x 10, 400 cycles per Gamma (~6 CPU-s per cycle, ~6
+# CPU-hours). --small: (a) 160 x 4, 30 cycles; (b) 200 x 4, 40 cycles, Gamma =
+# 6.0, 6.4, 6.8, 7.2, 7.6 (2.6 CPU-minutes in all, measured). Runs go one after
+# another (the machine is shared).
+# Exit status: 0 done, 1 a run failed, 2 bad arguments.
+set -u
+
+here=$(cd "$(dirname "$0")/.." && pwd)
+small=0
+part=ab
+build=${GS_BUILD:-$here/build}
+out=""
+while [ $# -gt 0 ]; do
+    case $1 in
+        --small) small=1 ;;
+        --part) shift; part=${1:-}
+                case $part in a|b) ;; *) echo "sweep.sh: --part $part: allowed a or b" >&2; exit 2 ;; esac ;;
+        --build) shift; build=${1:-} ;;
+        -h|--help) sed -n '2,22p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+        -*) echo "sweep.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
+        *) [ -z "$out" ] || { echo "sweep.sh: more than one OUTDIR" >&2; exit 2; }; out=$1 ;;
+    esac
+    shift
+done
+[ -n "$out" ] || { echo "sweep.sh: no OUTDIR (usage: sweep.sh [--small] OUTDIR)" >&2; exit 2; }
+GSIM=$build/tools/gransim
+GSTAT=$build/tools/granstat
+for t in "$GSIM" "$GSTAT"; do
+    [ -x "$t" ] || { echo "sweep.sh: $t not built (--build DIR)" >&2; exit 2; }
+done
+mkdir -p "$out" || exit 1
+base=$here/assets/scenes/default.ini
+status=0
+
+# value KEY FILE: the number after "KEY" in granstat's summary.
+value() { grep -o "$1 *[-0-9.e+naif]*" "$2" | head -1 | awk '{print $NF}'; }
+
+# run NAME SETS...: one simulation (settings over default.ini).
+run() {
+    name=$1; shift
+    h5=$out/$name.h5
+    if ! "$GSIM" "$base" -o "$h5" --force --quiet "$@" 2> "$out/$name.err"; then
+        echo "sweep.sh: $name: gransim failed: $(tail -1 "$out/$name.err")" >&2
+        status=1
+        return 1
+    fi
+    return 0
+}
+
+part_a() {
+    if [ $small -eq 1 ]; then lx=160; ly=4; cyc=30; else lx=400; ly=10; cyc=200; fi
+    csv=$out/wavelength.csv
+    echo "fstar,lambda_over_H,law_over_H,ratio,lambda_sigma" > "$csv"
+    for fs in 0.4 0.6 0.8 1.0; do
+        name=wl_f$fs
+        echo "sweep.sh: (a) f* = $fs ($lx x $ly, $cyc cycles)" >&2
+        run $name --set layer.lx=$lx --set layer.ly=$ly --set layer.depth=6 \
+            --set drive.gamma=3.0 --set drive.fstar=$fs --set run.cycles=$cyc \
+            --set output.frames_per_cycle=8 --set output.store=positions || continue
+        # Surfaces just before landing (pattern fully developed), after the
+        # first third of the run (onset transient).
+        "$GSTAT" "$out/$name.h5" wavelength --before-landing --from $((cyc / 3)) \
+            -o "$out/$name.psd.csv" --plot "$out/$name.psd.png" > "$out/$name.txt" || status=1
+        lam=$(value "lambda/H:" "$out/$name.txt")
+        law=$(echo "$fs" | awk '{print 1 + 1.1 * $1^(-1.32)}')
+        echo "$fs $lam $law" | awk '{printf "%s,%.4f,%.4f,%.3f,%.3f\n", $1, $2, $3, $2/$3, $2*6}' >> "$csv"
+        rm -f "$out/$name.h5"
+    done
+    "$GSTAT" "$csv" table --xcol fstar --ycols lambda_over_H,law_over_H --plot "$out/wavelength.png" \
+        --title "pattern wavelength, N = 6, Gamma = 3.0 ($lx x $ly)" --xlabel "f*" \
+        --ylabel "lambda / H" || status=1
+    column -s, -t "$csv" >&2 2>/dev/null || cat "$csv" >&2
+}
+
+part_b() {
+    if [ $small -eq 1 ]; then lx=200; ly=4; cyc=40; gammas="6.0 6.4 6.8 7.2 7.6"
+    else lx=1000; ly=10; cyc=400; gammas="6.0 6.2 6.4 6.6 6.8 7.0 7.2 7.4 7.6"; fi
+    csv=$out/bubbles.csv
+    echo "gamma,nucleations,rate_per_cycle_area,completed,mean_life,mean_max_area,kink_length,bubbles_at_start,windows_f4,windows" > "$csv"
+    for g in $gammas; do
+        name=pb_g$g
+        echo "sweep.sh: (b) Gamma = $g ($lx x $ly, $cyc cycles)" >&2
+        run $name --set layer.lx=$lx --set layer.ly=$ly --set layer.depth=6 \
+            --set drive.gamma=$g --set drive.fstar=0.9 --set run.cycles=$cyc \
+            --set output.frames_per_cycle=8 --set output.store=positions || continue
+        from=$((cyc / 4))
+        "$GSTAT" "$out/$name.h5" bubbles --from $from -o "$out/$name.bubbles.csv" > "$out/$name.txt" || status=1
+        "$GSTAT" "$out/$name.h5" landings --from $from -o "$out/$name.landings.csv" >> "$out/$name.txt" || status=1
+        nuc=$(grep -o '[0-9]* nucleated' "$out/$name.txt" | awk '{print $1}')
+        rate=$(value "nucleation rate:" "$out/$name.txt")
+        comp=$(grep -o 'completed lifetimes: [0-9]*' "$out/$name.txt" | awk '{print $3}')
+        life=$(grep -o 'mean [-0-9.naif]* cycles' "$out/$name.txt" | awk '{print $2}')
+        area=$(value "mean largest area" "$out/$name.txt")
+        kink=$(value "mean kink length per cycle:" "$out/$name.txt")
+        start=$(grep -o '[0-9]* at start' "$out/$name.txt" | awk '{print $1}')
+        f4=$(grep -o 'verdict: [0-9]* of [0-9]*' "$out/$name.txt" | awk '{print $2","$4}')
+        echo "$g,$nuc,$rate,$comp,$life,$area,$kink,$start,$f4" >> "$csv"
+        rm -f "$out/$name.h5"
+    done
+    "$GSTAT" "$csv" table --xcol gamma --ycols rate_per_cycle_area --plot "$out/bubbles.png" \
+        --title "phase-bubble nucleation rate, quasi-2D $lx x $ly, N = 6, f* = 0.9" \
+        --xlabel "Gamma" --ylabel "nucleations / cycle / sigma^2" || status=1
+    column -s, -t "$csv" >&2 2>/dev/null || cat "$csv" >&2
+}
+
+case $part in *a*) part_a ;; esac
+case $part in *b*) part_b ;; esac
+exit $status
