@@ -8,3 +8,9 @@ if fs.exists('ball/meson.build')
   subdir('ball')
 endif
 subdir('bench')
+if fs.exists('stiff/meson.build')
+  subdir('stiff')
+endif
+if fs.exists('stat/meson.build')
+  subdir('stat')
+endif

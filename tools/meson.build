@@ -34,7 +34,7 @@ if fs.exists('granstat.c') and is_variable('plot_dep') and fftw_dep.found()
   stat_dep = declare_dependency(link_with : stat_lib, include_directories : include_directories('.'),
     dependencies : [hdf5_dep, fftw_dep, m_dep])
   granstat_exe = executable('granstat', 'granstat.c',
-    dependencies : [engine_dep, plot_dep, stat_dep], install : true)
+    dependencies : [plot_dep, stat_dep], install : true)
 endif
 
 # numerics: error against CPU time of the numerical knobs, stiff scenes
