@@ -10,6 +10,7 @@ struct drive {
     int64_t ncyc;      /* cycles tabulated; later cycles keep the last amplitude */
     double *amp;       /* A_k */
     double *gam;       /* Gamma_k */
+    int64_t *next_up;  /* first cycle >= k with Gamma > 1, or -1 */
     double amax_acc;   /* g Gamma_max */
     double zmin;
     int still;         /* no plate motion at all (hard-sphere mode) */
@@ -36,7 +37,8 @@ drive *drive_create(const scene *s, char *err, size_t errlen)
     d->ncyc = (int64_t)ceil(s->settle_cycles + s->cycles) + 2;
     d->amp = malloc((size_t)d->ncyc * sizeof *d->amp);
     d->gam = malloc((size_t)d->ncyc * sizeof *d->gam);
-    if (!d->amp || !d->gam) {
+    d->next_up = malloc((size_t)d->ncyc * sizeof *d->next_up);
+    if (!d->amp || !d->gam || !d->next_up) {
         snprintf(err, errlen, "out of memory for %lld drive cycles", (long long)d->ncyc);
         drive_destroy(d);
         return NULL;
@@ -52,6 +54,14 @@ drive *drive_create(const scene *s, char *err, size_t errlen)
         d->amp[k] = g / (d->omega * d->omega); /* A = Gamma g / omega^2, g = 1 */
         gmax = fmax(gmax, g);
     }
+    /* So that a grain resting through cycles of Gamma <= 1 finds its take-off
+     * in O(1), not by walking the rest of the run. */
+    int64_t up = -1;
+    for (int64_t k = d->ncyc; k-- > 0;) {
+        if (d->gam[k] > 1.0)
+            up = k;
+        d->next_up[k] = up;
+    }
     d->t_start = ceil(s->settle_cycles) * d->T;
     d->t_end = d->t_start + s->cycles * d->T;
     d->amax_acc = gmax;
@@ -65,6 +75,7 @@ void drive_destroy(drive *d)
         return;
     free(d->amp);
     free(d->gam);
+    free(d->next_up);
     free(d);
 }
 
@@ -124,17 +135,16 @@ double drive_takeoff(const drive *d, double t)
 {
     if (d->still)
         return HUGE_VAL;
-    for (int64_t k = cycle_of(d, t); k < d->ncyc; k++) {
-        double g = d->gam[k];
-        if (g <= 1.0)
-            continue;
-        double phi1 = asin(1.0 / g);
+    int64_t k = d->next_up[cycle_of(d, t)];
+    while (k >= 0) {
+        double phi1 = asin(1.0 / d->gam[k]);
         double t0 = (double)k * d->T + phi1 / d->omega;
         double t1 = (double)k * d->T + (M_PI - phi1) / d->omega;
         if (t <= t0)
             return t0;
         if (t <= t1)
             return t;
+        k = k + 1 < d->ncyc ? d->next_up[k + 1] : -1;
     }
     return HUGE_VAL;
 }

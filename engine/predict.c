@@ -90,8 +90,17 @@ double pred_circle_exit(double x, double y, double vx, double vy, double R)
         return HUGE_VAL;
     double b = x * vx + y * vy;
     double c = x * x + y * y - R * R;
-    if (c >= 0.0)
-        return b > 0.0 ? 0.0 : HUGE_VAL;
+    if (c >= 0.0) {
+        /* On the wall (rounding) or beyond it: moving out, collide now; not
+         * moving out (the state right after a wall collision), the chord
+         * across the disc ends at the far root. */
+        if (b > PRED_VTOL * R)
+            return 0.0;
+        double disc = b * b - A * c;
+        if (disc < 0.0)
+            disc = 0.0; /* a tangent within rounding */
+        return (sqrt(disc) - b) / A;
+    }
     double disc = b * b - A * c; /* > 0 since c < 0 */
     double sq = sqrt(disc);
     /* The positive root (-b + sq)/A, written without cancellation. */

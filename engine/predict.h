@@ -46,8 +46,9 @@ double pred_first_root(pred_gap_fn f, pred_kink_fn kink, void *ctx, double t0, d
 double pred_parabola_cross(double z0, double vz, double g, double zb, int dir);
 
 /* Straight horizontal motion inside a circle of radius R (cylinder side wall):
- * first t >= 0 at which |x + v t| = R going outward; 0 if outside and moving
- * out; HUGE_VAL if never (v = 0). */
+ * first t >= 0 at which |x + v t| = R going outward; 0 if on or outside the
+ * circle and moving out faster than PRED_VTOL; from on the circle moving in,
+ * the far side of the chord; HUGE_VAL if never (v = 0). */
 double pred_circle_exit(double x, double y, double vx, double vy, double R);
 
 #endif

@@ -30,12 +30,14 @@
 #include "rng.h"
 
 const char *const sim_counter_names[SIM_NCOUNTERS] = {
-    "events", "pair", "plate", "wall", "cell", "rest", "takeoff", "tc_elastic", "stale", "root_iters"};
+    "events", "pair", "plate", "wall", "cell", "rest", "takeoff", "tc_elastic", "stale", "root_iters",
+    "wall_slow"};
 
 void sim_counters_array(const sim_counters *c, uint64_t out[SIM_NCOUNTERS])
 {
-    const uint64_t v[SIM_NCOUNTERS] = {c->events, c->pair,    c->plate,      c->wall,  c->cell,
-                                       c->rest,   c->takeoff, c->tc_elastic, c->stale, c->root_iters};
+    const uint64_t v[SIM_NCOUNTERS] = {c->events,  c->pair,     c->plate,     c->wall,
+                                       c->cell,    c->rest,     c->takeoff,   c->tc_elastic,
+                                       c->stale,   c->root_iters, c->wall_slow};
     memcpy(out, v, sizeof v);
 }
 
@@ -540,6 +542,22 @@ static void do_plate(sim *s, int i)
     predict(s, i);
 }
 
+/* Turn the horizontal velocity v_h so that its component along the inward
+ * normal n is at least umin (all of |v_h| if that is smaller), keeping |v_h|. */
+static void turn_off_wall(double v[3], const double n[3], double umin)
+{
+    double vh = hypot(v[0], v[1]);
+    double un = v[0] * n[0] + v[1] * n[1];
+    if (un >= umin || vh == 0.0)
+        return;
+    double t[2] = {v[0] - un * n[0], v[1] - un * n[1]};
+    double tm = hypot(t[0], t[1]);
+    double un2 = umin < vh ? umin : vh;
+    double ut = sqrt(vh * vh - un2 * un2);
+    v[0] = un2 * n[0] + (tm > 0.0 ? ut * t[0] / tm : 0.0);
+    v[1] = un2 * n[1] + (tm > 0.0 ? ut * t[1] / tm : 0.0);
+}
+
 static void do_wall(sim *s, int i)
 {
     grain *q = &s->p[i];
@@ -548,12 +566,25 @@ static void do_wall(sim *s, int i)
     double n[3] = {-q->r[0] / rh, -q->r[1] / rh, 0.0};
     double vw[3] = {0, 0, s->has_plate ? drive_v(s->dr, s->now) : 0.0};
     make_free(s, q); /* friction with the wall may lift it off the plate */
-    if (col_wall(&s->sc.wall, n, vw, q->v, COLD(s, q)->w, 0, NULL) == 0) {
+    /* A grain sliding along the curved wall meets it again after a chord of
+     * length ~ 2 R u / v_h (u the approach speed, v_h its horizontal speed):
+     * with e(u) -> 1 the chords shrink bounce after bounce (Zeno), and a grain
+     * that arrives grazing (u ~ 0) would chatter at once. A contact slower than
+     * rest_speed is therefore elastic and smooth, and leaves the wall at
+     * rest_speed at least: the horizontal velocity is turned, its magnitude
+     * kept, so the energy is unchanged and the chords, and the rate of wall
+     * contacts, stay bounded (~ v_h^2 / (2 R rest_speed)). */
+    double u = -((q->v[0] - vw[0]) * n[0] + (q->v[1] - vw[1]) * n[1]);
+    int slow = u < s->sc.rest_speed;
+    if (col_wall(&s->sc.wall, n, vw, q->v, COLD(s, q)->w, slow, NULL) == 0) {
         s->cnt.wall++;
+        s->cnt.wall_slow += (uint64_t)slow;
         touch(s, q, 0);
     } else {
         q->count++;
     }
+    if (slow)
+        turn_off_wall(q->v, n, s->sc.rest_speed);
     predict(s, i);
 }
 
@@ -921,24 +952,30 @@ typedef struct runctl {
     double last_wall;
 } runctl;
 
-/* A run whose clock stops (a cycle of events at one instant, or a Zeno
- * sequence the rules do not catch) is stopped with a message instead of
- * hanging: 1e6 events within 1e-9 time units means no progress. */
-#define STALL_EVENTS 1000000
-#define STALL_TIME 1e-9
+/* A run whose clock stops, or crawls (a cycle of events at one instant, or
+ * a Zeno sequence the rules do not catch), is stopped with a message instead
+ * of running on for ever: over every window of max(1e6, 100 n) events the
+ * rate must stay below 1e6 events per grain per time unit. Real runs stay
+ * below ~1e3 (a static N = 30 bed, the most chattering case measured, makes
+ * ~1e3 collisions per grain per time unit). */
+#define STALL_MIN_WINDOW 1000000
+#define STALL_RATE 1e6
 
 static int run_until(sim *s, double t, runctl *rc, char *err, size_t errlen)
 {
     uint64_t k = 0;
     double t_mark = s->now;
     uint64_t k_mark = 0;
+    uint64_t window = s->n * 100 > STALL_MIN_WINDOW ? (uint64_t)s->n * 100 : STALL_MIN_WINDOW;
     while (step(s, t)) {
         k++;
-        if (k - k_mark >= STALL_EVENTS) {
-            if (s->now - t_mark < STALL_TIME) {
-                snprintf(err, errlen, "the event loop stalled at t = %.17g (%d events in %.3g time "
-                         "units); raise [numerics] rest_speed or tc", s->now, STALL_EVENTS,
-                         s->now - t_mark);
+        if (k - k_mark >= window) {
+            double rate = (double)(k - k_mark) / (double)s->n / (s->now - t_mark);
+            if (!(rate < STALL_RATE)) {
+                snprintf(err, errlen, "the event loop stalled at t = %.17g: %.3g events per grain "
+                         "per time unit over the last %llu events (chatter the rules do not "
+                         "catch); raise [numerics] rest_speed or tc", s->now, rate,
+                         (unsigned long long)(k - k_mark));
                 return 1;
             }
             t_mark = s->now;

@@ -27,9 +27,10 @@ typedef struct sim_counters {
     uint64_t tc_elastic;   /* TC model made a collision elastic */
     uint64_t stale;        /* invalidated calendar entries skipped */
     uint64_t root_iters;   /* iterations of the guaranteed first-root search */
+    uint64_t wall_slow;    /* side-wall contacts slower than rest_speed, made elastic */
 } sim_counters;
 
-#define SIM_NCOUNTERS 10
+#define SIM_NCOUNTERS 11
 /* Names of the counters in struct order (for storage and reports). */
 extern const char *const sim_counter_names[SIM_NCOUNTERS];
 void sim_counters_array(const sim_counters *c, uint64_t out[SIM_NCOUNTERS]);

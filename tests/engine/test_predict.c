@@ -217,9 +217,16 @@ static void test_parabola_and_circle(void **state)
      * is at x = sqrt(R^2 - y^2) = 2e-5, so t = 3e-5. */
     double t = pred_circle_exit(-1e-5, 2.0 - 1e-10, 1.0, 0.0, 2.0);
     assert_true(fabs(t - 3e-5) < 1e-9);
-    /* Outside and moving out: now; outside and moving in: not an exit. */
-    assert_true(pred_circle_exit(-1.0, 2.0, -1.0, 0.0, 2.0) == 0.0);
-    assert_true(isinf(pred_circle_exit(-1.0, 2.0, 1.0, 0.0, 2.0)));
+    /* On the wall (or a rounding step beyond it) and moving out: now. */
+    assert_true(pred_circle_exit(-2.0, 0.0, -1.0, 0.0, 2.0) == 0.0);
+    assert_true(pred_circle_exit(-2.0 - 1e-15, 0.0, -1.0, 0.0, 2.0) == 0.0);
+    /* On the wall moving in (just after a wall collision): the far side of
+     * the chord, not "never" (a grain predicted never to meet the wall again
+     * leaves the cylinder). */
+    assert_true(fabs(pred_circle_exit(-2.0, 0.0, 1.0, 0.0, 2.0) - 4.0) < 1e-14);
+    assert_true(fabs(pred_circle_exit(-2.0 - 1e-15, 0.0, 1.0, 0.0, 2.0) - 4.0) < 1e-12);
+    double chord = pred_circle_exit(0.0, -2.0, 1.0, 0.1, 2.0); /* shallow chord */
+    assert_true(fabs(chord - 0.4 / 1.01) < 1e-12);
     assert_true(pred_circle_exit(0, 0, 0, 0, 2.0) == HUGE_VAL);
 }
 
