@@ -11,6 +11,7 @@ struct drive {
     double *amp;       /* A_k */
     double *gam;       /* Gamma_k */
     int64_t *next_up;  /* first cycle >= k with Gamma > 1, or -1 */
+    int64_t *next_chg; /* first cycle > k whose amplitude differs, or -1 */
     double amax_acc;   /* g Gamma_max */
     double zmin;
     int still;         /* no plate motion at all (hard-sphere mode) */
@@ -38,7 +39,8 @@ drive *drive_create(const scene *s, char *err, size_t errlen)
     d->amp = malloc((size_t)d->ncyc * sizeof *d->amp);
     d->gam = malloc((size_t)d->ncyc * sizeof *d->gam);
     d->next_up = malloc((size_t)d->ncyc * sizeof *d->next_up);
-    if (!d->amp || !d->gam || !d->next_up) {
+    d->next_chg = malloc((size_t)d->ncyc * sizeof *d->next_chg);
+    if (!d->amp || !d->gam || !d->next_up || !d->next_chg) {
         snprintf(err, errlen, "out of memory for %lld drive cycles", (long long)d->ncyc);
         drive_destroy(d);
         return NULL;
@@ -62,6 +64,11 @@ drive *drive_create(const scene *s, char *err, size_t errlen)
             up = k;
         d->next_up[k] = up;
     }
+    /* Where the plate's velocity jumps: searches must stop there, bounds must
+     * not reach across. Boundaries where nothing changes are no kinks. */
+    d->next_chg[d->ncyc - 1] = -1;
+    for (int64_t k = d->ncyc - 1; k-- > 0;)
+        d->next_chg[k] = d->amp[k + 1] != d->amp[k] ? k + 1 : d->next_chg[k + 1];
     d->t_start = ceil(s->settle_cycles) * d->T;
     d->t_end = d->t_start + s->cycles * d->T;
     d->amax_acc = gmax;
@@ -76,6 +83,7 @@ void drive_destroy(drive *d)
     free(d->amp);
     free(d->gam);
     free(d->next_up);
+    free(d->next_chg);
     free(d);
 }
 
@@ -118,9 +126,11 @@ double drive_next_change(const drive *d, double t)
 {
     if (d->still)
         return HUGE_VAL;
-    double k = floor(t / d->T) + 1.0;
-    double tn = k * d->T;
-    return tn > t ? tn : tn + d->T;
+    int64_t k = d->next_chg[cycle_of(d, t)];
+    if (k < 0)
+        return HUGE_VAL;
+    double tn = (double)k * d->T;
+    return tn > t ? tn : d->T * ((double)k + 1.0); /* t rounded onto the boundary */
 }
 
 double drive_phase(const drive *d, double t)

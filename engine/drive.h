@@ -27,7 +27,7 @@ double drive_a(const drive *d, double t);
 double drive_amax(const drive *d);
 /* Lowest plate position over the run: -A_max. */
 double drive_zmin(const drive *d);
-/* Next cycle boundary strictly after t (where A may change). */
+/* Next cycle boundary strictly after t at which A changes; HUGE_VAL if none. */
 double drive_next_change(const drive *d, double t);
 /* First time >= t at which the plate acceleration is <= -g (a resting grain
  * leaves the plate); HUGE_VAL if it never is before the end of the run. */

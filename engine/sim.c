@@ -311,8 +311,10 @@ static double predict_pair(sim *s, int i, int j, double horizon)
     double T = horizon - s->now;
     if (!isfinite(T))
         T = drive_period(s->dr); /* re-checked at the next event of either grain */
+    /* The bound needs a continuous velocity: where the plate's amplitude
+     * changes within the window (its velocity jumps), only the search decides. */
     double vmax = sqrt(dv[0] * dv[0] + dv[1] * dv[1] + dv[2] * dv[2]);
-    if (gap > vmax * T + 0.5 * s->M_ride * T * T)
+    if (drive_next_change(s->dr, s->now) > s->now + T && gap > vmax * T + 0.5 * s->M_ride * T * T)
         return HUGE_VAL;
     gapctx x = {.s = s, .a = a, .b = b};
     pred_root_opts o = s->ropt;
