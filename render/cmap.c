@@ -68,5 +68,6 @@ uint32_t cmap_rgb(const cmap *m, double v)
     double t = cmap_unit(m, v);
     if (isnan(t))
         return CMAP_NODATA;
-    return m->lut[(int)lround(t * (CMAP_N - 1))];
+    /* t >= 0: adding a half and truncating rounds as lround, without the call */
+    return m->lut[(int)(t * (CMAP_N - 1) + 0.5)];
 }

@@ -9,10 +9,10 @@ swscale_dep = dependency('libswscale')
 avutil_dep = dependency('libavutil')
 
 render_ext = [osmesa_dep, render_cairo_dep, png_dep, avformat_dep, avcodec_dep, swscale_dep,
-  avutil_dep, hdf5_dep, m_dep]
+  avutil_dep, hdf5_dep, m_dep, dependency('threads')]
 
 render_lib = static_library('granrender', files(
-    'cmap.c', 'glctx.c', 'image.c', 'insitu.c', 'layout.c', 'mp4.c', 'overlay.c', 'pngio.c',
+    'cmap.c', 'glctx.c', 'image.c', 'insitu.c', 'layout.c', 'mp4.c', 'occlude.c', 'overlay.c', 'pngio.c',
     'relief.c', 'simfile.c', 'spheres.c', 'view.c'),
   include_directories : include_directories('.'),
   dependencies : [engine_dep] + render_ext)

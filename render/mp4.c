@@ -5,6 +5,7 @@
 #include <libavformat/avformat.h>
 #include <libavutil/opt.h>
 #include <libswscale/swscale.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -17,8 +18,17 @@ struct mp4 {
     AVPacket *pkt;
     struct SwsContext *sws;
     int w, h, header_written;
-    int64_t next_pts;
+    int64_t next_pts, enc_pts; /* frames handed in, frames encoded */
     char path[512];
+    /* Encoder thread: mp4_write copies the frame into `slot` and returns;
+     * the thread converts and encodes it while the caller draws the next
+     * one, so drawing and encoding overlap instead of taking turns. */
+    pthread_t thread;
+    pthread_mutex_t lock;
+    pthread_cond_t cv;
+    int started, full, quit, failed; /* full: slot holds a frame not yet taken */
+    uint32_t *slot, *work;           /* w * h each, top row first */
+    char werr[640];                  /* the thread's first error */
 };
 
 static void averr(char *err, size_t errlen, const char *path, const char *what, int e)
@@ -131,6 +141,8 @@ static int open_output(mp4 *m, char *err, size_t errlen)
     return 0;
 }
 
+static int start_thread(mp4 *m, char *err, size_t errlen);
+
 mp4 *mp4_open(const char *path, int w, int h, const mp4_opts *o, char *err, size_t errlen)
 {
     if (w <= 0 || h <= 0 || (w | h) & 1) {
@@ -169,7 +181,7 @@ mp4 *mp4_open(const char *path, int w, int h, const mp4_opts *o, char *err, size
         goto fail;
     }
     if (setup_encoder(m, codec, o, err, errlen) || setup_scaler(m, err, errlen) ||
-        open_output(m, err, errlen))
+        open_output(m, err, errlen) || start_thread(m, err, errlen))
         goto fail;
     return m;
 fail:
@@ -204,7 +216,8 @@ static int encode(mp4 *m, AVFrame *f, char *err, size_t errlen)
     }
 }
 
-int mp4_write(mp4 *m, const uint32_t *px, ptrdiff_t stride, char *err, size_t errlen)
+/* Convert one frame of top-down 0x00RRGGBB (stride w) and encode it. */
+static int encode_rgb(mp4 *m, const uint32_t *px, char *err, size_t errlen)
 {
     int e = av_frame_make_writable(m->frame);
     if (e < 0) {
@@ -212,15 +225,105 @@ int mp4_write(mp4 *m, const uint32_t *px, ptrdiff_t stride, char *err, size_t er
         return -1;
     }
     const uint8_t *src[4] = {(const uint8_t *)px, NULL, NULL, NULL};
-    int src_stride[4] = {(int)(stride * 4), 0, 0, 0};
+    int src_stride[4] = {m->w * 4, 0, 0, 0};
     /* sws_scale returns the rows written; srcSliceY must be 0 for a whole frame */
     int rows = sws_scale(m->sws, src, src_stride, 0, m->h, m->frame->data, m->frame->linesize);
     if (rows != m->h) {
         snprintf(err, errlen, "%s: sws_scale wrote %d of %d rows", m->path, rows, m->h);
         return -1;
     }
-    m->frame->pts = m->next_pts++;
+    m->frame->pts = m->enc_pts++;
     return encode(m, m->frame, err, errlen);
+}
+
+static void *encoder_main(void *arg)
+{
+    mp4 *m = arg;
+    pthread_mutex_lock(&m->lock);
+    for (;;) {
+        while (!m->full && !m->quit)
+            pthread_cond_wait(&m->cv, &m->lock);
+        if (!m->full) /* quit with nothing left */
+            break;
+        uint32_t *t = m->work; /* take the frame; the caller may fill the slot again */
+        m->work = m->slot;
+        m->slot = t;
+        m->full = 0;
+        pthread_cond_broadcast(&m->cv);
+        int failed = m->failed;
+        pthread_mutex_unlock(&m->lock);
+        char e[640];
+        int rc = failed ? 0 : encode_rgb(m, m->work, e, sizeof e);
+        pthread_mutex_lock(&m->lock);
+        if (rc && !m->failed) {
+            m->failed = 1;
+            snprintf(m->werr, sizeof m->werr, "%s", e);
+        }
+    }
+    pthread_mutex_unlock(&m->lock);
+    return NULL;
+}
+
+static int start_thread(mp4 *m, char *err, size_t errlen)
+{
+    size_t n = (size_t)m->w * (size_t)m->h;
+    m->slot = malloc(n * sizeof(uint32_t));
+    m->work = malloc(n * sizeof(uint32_t));
+    if (!m->slot || !m->work) {
+        snprintf(err, errlen, "%s: out of memory", m->path);
+        return -1;
+    }
+    pthread_mutex_init(&m->lock, NULL);
+    pthread_cond_init(&m->cv, NULL);
+    if (pthread_create(&m->thread, NULL, encoder_main, m)) {
+        pthread_cond_destroy(&m->cv);
+        pthread_mutex_destroy(&m->lock);
+        snprintf(err, errlen, "%s: cannot start the encoder thread", m->path);
+        return -1;
+    }
+    m->started = 1;
+    return 0;
+}
+
+/* Wait for the thread to finish everything handed to it; its error, if any. */
+static int stop_thread(mp4 *m, char *err, size_t errlen)
+{
+    if (!m->started)
+        return 0;
+    pthread_mutex_lock(&m->lock);
+    m->quit = 1;
+    pthread_cond_broadcast(&m->cv);
+    pthread_mutex_unlock(&m->lock);
+    pthread_join(m->thread, NULL);
+    pthread_cond_destroy(&m->cv);
+    pthread_mutex_destroy(&m->lock);
+    m->started = 0;
+    if (m->failed)
+        snprintf(err, errlen, "%s", m->werr);
+    return m->failed ? -1 : 0;
+}
+
+int mp4_write(mp4 *m, const uint32_t *px, ptrdiff_t stride, char *err, size_t errlen)
+{
+    pthread_mutex_lock(&m->lock);
+    while (m->full && !m->failed) /* one frame in hand at most: bounded memory */
+        pthread_cond_wait(&m->cv, &m->lock);
+    if (m->failed) {
+        snprintf(err, errlen, "%s", m->werr);
+        pthread_mutex_unlock(&m->lock);
+        return -1;
+    }
+    pthread_mutex_unlock(&m->lock);
+    /* the slot is the caller's until `full` is set: copy without the lock */
+    for (int y = 0; y < m->h; y++)
+        memcpy(m->slot + (size_t)y * (size_t)m->w, px + y * stride,
+               (size_t)m->w * sizeof(uint32_t));
+    pthread_mutex_lock(&m->lock);
+    m->full = 1;
+    m->next_pts++;
+    pthread_cond_broadcast(&m->cv);
+    pthread_mutex_unlock(&m->lock);
+    return 0;
 }
 
 int mp4_close(mp4 *m, char *err, size_t errlen)
@@ -232,9 +335,9 @@ int mp4_close(mp4 *m, char *err, size_t errlen)
         err = tmp;
         errlen = sizeof tmp;
     }
-    int rc = 0;
+    int rc = stop_thread(m, err, errlen);
     if (m->header_written) {
-        if (encode(m, NULL, err, errlen))
+        if (!rc && encode(m, NULL, err, errlen))
             rc = -1;
         int e = av_write_trailer(m->oc);
         if (e < 0 && !rc) {
@@ -249,6 +352,8 @@ int mp4_close(mp4 *m, char *err, size_t errlen)
     av_packet_free(&m->pkt);
     sws_freeContext(m->sws);
     avformat_free_context(m->oc);
+    free(m->slot);
+    free(m->work);
     free(m);
     return rc;
 }

@@ -25,7 +25,11 @@ typedef struct mp4_opts {
 mp4 *mp4_open(const char *path, int w, int h, const mp4_opts *o, char *err, size_t errlen);
 
 /* Encode one frame of 0x00RRGGBB words; stride in pixels, negative for
- * bottom-up data (px then points at the top row's first pixel). */
+ * bottom-up data (px then points at the top row's first pixel). The frame
+ * is copied and encoded on the movie's own thread while the caller goes on
+ * (drawing the next frame): it waits only while the previous frame has not
+ * been taken up. An encoding error is returned by the next mp4_write or by
+ * mp4_close. */
 int mp4_write(mp4 *m, const uint32_t *px, ptrdiff_t stride, char *err, size_t errlen);
 
 /* Flush, write the trailer, close and free (also after an error; m may be

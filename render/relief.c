@@ -8,6 +8,7 @@
 
 #define DEG (3.14159265358979323846 / 180.0)
 #define MAX_LIGHTS 64
+#define SOFT_DEG 6.0 /* penumbra of an LED, degrees (see lit) */
 
 struct relief {
     relief_opts o;
@@ -15,10 +16,18 @@ struct relief {
     int ss;
     double dx, dy;       /* shading cell size */
     double lx[MAX_LIGHTS], ly[MAX_LIGHTS], lz, elev;
+    double tlow, thigh;  /* horizon slopes where a light starts and ends fading */
+    double tlit;         /* below this horizon slope S = 1 for sure (no atan needed) */
+    double mx[MAX_LIGHTS], my[MAX_LIGHTS], mstep; /* march step towards light k, cells */
     float *gx, *gy;      /* [ny][nx] slopes of the smoothed height */
     float *tmp;          /* [ny][nx] smoothing scratch */
     float *gin;          /* [ny][nx] input with empty columns at h = 0, smoothed */
-    float *shadow;       /* [K][ny][nx] S_k on the input grid */
+    float *shadow;       /* [ny][nx][K] S_k on the input grid, the K lights of a cell together */
+    float *pad;          /* [ny + 2 W][nx + 2 W] gin with a border of W wrapped or clamped cells */
+    size_t pad_cap;
+    long pw;             /* W, enough for this frame's longest march (0: no padded copy) */
+    long *col;           /* [w][2] input columns either side of each shading column */
+    double *fcol;        /* [w] weight of the second one */
 };
 
 relief *relief_create(size_t nx, size_t ny, double dx, double dy, int ss, const relief_opts *o,
@@ -50,12 +59,29 @@ relief *relief_create(size_t nx, size_t ny, double dx, double dy, int ss, const 
     }
     r->lz = sin(e);
     r->elev = e;
+    /* once per view, not per march (tan was a third of the march's time):
+     * the ray at e - SOFT/2 is the lowest that can still shade; a horizon
+     * above e + SOFT/2 hides the light wholly (S = 0) */
+    r->tlow = tan(e - 0.5 * SOFT_DEG * DEG);
+    r->tlow = r->tlow > 0.0 ? r->tlow : 1e-3;
+    r->thigh = tan(e + 0.5 * SOFT_DEG * DEG) * (1.0 + 1e-9);
+    r->tlit = e > 0.5 * SOFT_DEG * DEG ? tan(e - 0.5 * SOFT_DEG * DEG) * (1.0 - 1e-9) : -INFINITY;
+    /* the march's step: one input cell along the smaller side, towards k */
+    double cx = r->dx * r->ss, cy = r->dy * r->ss; /* input cell, as the grid has it */
+    r->mstep = cx < cy ? cx : cy;
+    for (int k = 0; k < o->lights; k++) {
+        double norm = sqrt(r->lx[k] * r->lx[k] + r->ly[k] * r->ly[k]);
+        r->mx[k] = r->lx[k] / norm * r->mstep / cx;
+        r->my[k] = r->ly[k] / norm * r->mstep / cy;
+    }
     r->gx = malloc(nx * ny * sizeof(float));
     r->gy = malloc(nx * ny * sizeof(float));
     r->tmp = malloc(nx * ny * sizeof(float));
     r->gin = malloc(nx * ny * sizeof(float));
     r->shadow = malloc((size_t)o->lights * nx * ny * sizeof(float));
-    if (!r->gx || !r->gy || !r->tmp || !r->gin || !r->shadow) {
+    r->col = malloc(r->w * 2 * sizeof(long));
+    r->fcol = malloc(r->w * sizeof(double));
+    if (!r->gx || !r->gy || !r->tmp || !r->gin || !r->shadow || !r->col || !r->fcol) {
         relief_destroy(r);
         snprintf(err, errlen, "top view: out of memory for a %zu x %zu shading grid", r->w, r->h);
         return NULL;
@@ -72,6 +98,9 @@ void relief_destroy(relief *r)
     free(r->tmp);
     free(r->gin);
     free(r->shadow);
+    free(r->col);
+    free(r->fcol);
+    free(r->pad);
     free(r);
 }
 
@@ -81,12 +110,16 @@ void relief_size(const relief *r, size_t *w, size_t *h)
     *h = r->h;
 }
 
-/* Index along one axis: wrapped (periodic) or clamped. */
+/* Index along one axis: wrapped (periodic) or clamped. The march and the
+ * shading call this millions of times a frame, mostly one cell off the
+ * grid at most: a compare before the two divisions. */
 static long axis(long i, long n, int periodic)
 {
+    if (i >= 0 && i < n)
+        return i;
     if (periodic)
-        return ((i % n) + n) % n;
-    return i < 0 ? 0 : i >= n ? n - 1 : i;
+        return i >= n && i < 2 * n ? i - n : i < 0 && i >= -n ? i + n : ((i % n) + n) % n;
+    return i < 0 ? 0 : n - 1;
 }
 
 /* One [1 2 1] x [1 2 1] pass: grain-scale bumps of the max-height field
@@ -115,9 +148,17 @@ static float g_at(const relief *r, long i, long j)
     return r->gin[axis(j, (long)r->ny, p) * (long)r->nx + axis(i, (long)r->nx, p)];
 }
 
+/* floor() for the march's coordinates: the library call (no SSE4.1 in the
+ * baseline x86-64 target) was a visible share of the top view's time. */
+static long ifloor(double u)
+{
+    long i = (long)u;
+    return u < (double)i ? i - 1 : i;
+}
+
 static double g_lerp(const relief *r, double u, double v)
 {
-    long i = (long)floor(u), j = (long)floor(v);
+    long i = ifloor(u), j = ifloor(v);
     double fu = u - i, fv = v - j;
     return (1 - fv) * ((1 - fu) * g_at(r, i, j) + fu * g_at(r, i + 1, j)) +
            fv * ((1 - fu) * g_at(r, i, j + 1) + fu * g_at(r, i + 1, j + 1));
@@ -137,6 +178,17 @@ static void gradients(relief *r)
         }
 }
 
+/* g_lerp on the padded copy: the same arithmetic on the same values
+ * without the wrapping of each of the four reads (the march's cost). The
+ * caller keeps |u - i|, |v - j| within the border W - 2. */
+static double p_lerp(const relief *r, double u, double v)
+{
+    long i = ifloor(u), j = ifloor(v), pn = (long)r->nx + 2 * r->pw;
+    double fu = u - i, fv = v - j;
+    const float *a = r->pad + (j + r->pw) * pn + (i + r->pw), *b = a + pn;
+    return (1 - fv) * ((1 - fu) * a[0] + fu * a[1]) + fv * ((1 - fu) * b[0] + fu * b[1]);
+}
+
 /* S_k at input cell (i, j): march towards light k and find the terrain's
  * horizon angle a = max_s atan((h(s) - h0) / s). An LED is not a point: the
  * light fades from S = 1 to S = 0 while the horizon crosses e -/+ SOFT/2 (a
@@ -145,25 +197,60 @@ static void gradients(relief *r)
  * are one cell near the point and longer far away (ds = 1 + s/16 cells),
  * where a cell moves the horizon angle little. Shadows are smooth at the
  * cell scale, so they are computed on the input grid and interpolated. */
-#define SOFT (6.0 * DEG)
+#define SOFT (SOFT_DEG * DEG)
+#define PAD_MAX 256 /* longest march (cells) the padded copy serves */
+
+
+/* The padded copy of gin for this frame's marches, border W = the longest
+ * march + 2 cells (capped: longer marches use the wrapping reads). */
+static void make_pad(relief *r, double hmax)
+{
+    double hmin = INFINITY, step = fmin(r->dx, r->dy) * r->ss;
+    size_t n = r->nx * r->ny;
+    for (size_t c = 0; c < n; c++)
+        hmin = r->gin[c] < hmin ? r->gin[c] : hmin;
+    double smax = (hmax - hmin) / (r->tlow * step);
+    long W = (long)ceil(smax > PAD_MAX ? PAD_MAX : smax) + 3;
+    long pn = (long)r->nx + 2 * W, pm = (long)r->ny + 2 * W;
+    r->pw = 0;
+    if ((size_t)(pn * pm) > r->pad_cap) {
+        float *p = realloc(r->pad, (size_t)(pn * pm) * sizeof(float));
+        if (!p)
+            return; /* the march still works, with the wrapping reads */
+        r->pad = p;
+        r->pad_cap = (size_t)(pn * pm);
+    }
+    for (long j = 0; j < pm; j++)
+        for (long i = 0; i < pn; i++)
+            r->pad[j * pn + i] = g_at(r, i - W, j - W);
+    r->pw = W;
+}
+
 static float lit(const relief *r, long i, long j, int k, double hmax)
 {
-    double cx = r->dx * r->ss, cy = r->dy * r->ss; /* input cell size */
-    double sx = r->lx[k], sy = r->ly[k], norm = sqrt(sx * sx + sy * sy);
-    double step = cx < cy ? cx : cy;
-    double ux = sx / norm * step / cx, uy = sy / norm * step / cy;
-    double tlow = tan(r->elev - 0.5 * SOFT), thor = -INFINITY, h0 = g_at(r, i, j);
-    if (!(tlow > 0.0))
-        tlow = 1e-3;
-    double smax = (hmax - h0) / (tlow * step);
-    for (double s = 1; s <= smax; s += 1.0 + floor(s / 16.0)) {
-        double u = i + s * ux, v = j + s * uy;
+    double step = r->mstep, ux = r->mx[k], uy = r->my[k];
+    double tlow = r->tlow, thigh = r->thigh, thor = -INFINITY, h0 = g_at(r, i, j);
+    double smax = (hmax - h0) / (tlow * step), sfast = r->pw - 2.0;
+    /* integer steps: the same positions as a double s += 1 + floor(s / 16),
+     * without two conversions in the loop's dependency chain */
+    for (long si = 1; (double)si <= smax; si += 1 + si / 16) {
+        double s = (double)si, u = i + s * ux, v = j + s * uy;
         if (!r->o.periodic && (u < 0 || v < 0 || u > r->nx - 1.0 || v > r->ny - 1.0))
             break;
-        double t = (g_lerp(r, u, v) - h0) / (s * step);
-        thor = t > thor ? t : thor;
+        /* t > thor without the division (s step > 0): only a new horizon
+         * pays for one; this loop runs ~2e6 times a frame at 1e5 grains */
+        double rise = (s <= sfast ? p_lerp(r, u, v) : g_lerp(r, u, v)) - h0, run = s * step;
+        if (rise > thor * run) {
+            thor = rise / run;
+            if (thor >= thigh)
+                return 0.0f;
+            /* nothing beyond hmax's distance on the new horizon ray can
+             * raise it: the march ends there (same result, fewer steps) */
+            if (thor > tlow)
+                smax = fmin(smax, (hmax - h0) / (thor * step));
+        }
     }
-    if (thor == -INFINITY)
+    if (thor == -INFINITY || thor < r->tlit)
         return 1.0f;
     double f = (r->elev - atan(thor)) / SOFT + 0.5;
     return (float)(f < 0.0 ? 0.0 : f > 1.0 ? 1.0 : f);
@@ -175,38 +262,63 @@ static void shadow_maps(relief *r)
     size_t n = r->nx * r->ny;
     for (size_t c = 0; c < n; c++)
         hmax = r->gin[c] > hmax ? r->gin[c] : hmax;
+    make_pad(r, hmax);
     for (int k = 0; k < r->o.lights; k++)
         for (size_t j = 0; j < r->ny; j++)
             for (size_t i = 0; i < r->nx; i++)
-                r->shadow[k * n + j * r->nx + i] = lit(r, (long)i, (long)j, k, hmax);
+                r->shadow[(j * r->nx + i) * (size_t)r->o.lights + (size_t)k] =
+                    lit(r, (long)i, (long)j, k, hmax);
 }
 
-/* Bilinear value of input-grid map m at shading point (i, j). */
-static double at_point(const relief *r, const float *m, long i, long j)
+/* Input cells either side of shading index i along an axis of n input
+ * cells, and the weight of the second (bilinear, as the grid is drawn). */
+static void interp_axis(const relief *r, long i, long n, long *c0, long *c1, double *f)
 {
-    double u = (i + 0.5) / r->ss - 0.5, v = (j + 0.5) / r->ss - 0.5;
-    long a = (long)floor(u), b = (long)floor(v);
-    double fu = u - a, fv = v - b;
-    int p = r->o.periodic;
-    long nx = (long)r->nx, ny = (long)r->ny;
-    long a0 = axis(a, nx, p), a1 = axis(a + 1, nx, p), b0 = axis(b, ny, p) * nx,
-         b1 = axis(b + 1, ny, p) * nx;
-    return (1 - fv) * ((1 - fu) * m[b0 + a0] + fu * m[b0 + a1]) +
-           fv * ((1 - fu) * m[b1 + a0] + fu * m[b1 + a1]);
+    double u = (i + 0.5) / r->ss - 0.5;
+    long a = (long)floor(u);
+    *f = u - a;
+    *c0 = axis(a, n, r->o.periodic);
+    *c1 = axis(a + 1, n, r->o.periodic);
 }
 
-/* I = sum_k max(n . l_k, 0) S_k / (K sin e), n = (-h_x, -h_y, 1) / |.|. */
-static float shade_point(const relief *r, long i, long j)
+/* I = sum_k max(n . l_k, 0) S_k / (K sin e), n = (-h_x, -h_y, 1) / |.|, for
+ * one row of shading points. The slopes and the K shadow maps are all
+ * interpolated with one set of bilinear weights per point, computed once
+ * (per column in advance), and a cell's K shadows sit together. */
+static void shade_row(const relief *r, long j, const unsigned char *outside, float *out)
 {
-    double hx = at_point(r, r->gx, i, j), hy = at_point(r, r->gy, i, j);
-    double nn = sqrt(hx * hx + hy * hy + 1.0), sum = 0.0;
-    size_t n = r->nx * r->ny;
-    for (int k = 0; k < r->o.lights; k++) {
-        double ndl = (-hx * r->lx[k] - hy * r->ly[k] + r->lz) / nn;
-        if (ndl > 0.0)
-            sum += ndl * at_point(r, r->shadow + (size_t)k * n, i, j);
+    long nx = (long)r->nx, b0, b1, K = r->o.lights;
+    double fv;
+    interp_axis(r, j, (long)r->ny, &b0, &b1, &fv);
+    b0 *= nx;
+    b1 *= nx;
+    const float *gx = r->gx, *gy = r->gy;
+    for (size_t i = 0; i < r->w; i++) {
+        size_t src = (size_t)(j / r->ss) * r->nx + i / (size_t)r->ss;
+        if (outside && outside[src]) {
+            out[i] = NAN;
+            continue;
+        }
+        long a0 = r->col[2 * i], a1 = r->col[2 * i + 1];
+        double fu = r->fcol[i];
+        long c00 = b0 + a0, c01 = b0 + a1, c10 = b1 + a0, c11 = b1 + a1;
+        double hx = (1 - fv) * ((1 - fu) * gx[c00] + fu * gx[c01]) +
+                    fv * ((1 - fu) * gx[c10] + fu * gx[c11]);
+        double hy = (1 - fv) * ((1 - fu) * gy[c00] + fu * gy[c01]) +
+                    fv * ((1 - fu) * gy[c10] + fu * gy[c11]);
+        double nn = sqrt(hx * hx + hy * hy + 1.0), sum = 0.0;
+        const float *s00 = r->shadow + c00 * K, *s01 = r->shadow + c01 * K,
+                    *s10 = r->shadow + c10 * K, *s11 = r->shadow + c11 * K;
+        double w00 = (1 - fv) * (1 - fu), w01 = (1 - fv) * fu, w10 = fv * (1 - fu),
+               w11 = fv * fu;
+        /* |n| divides the sum once, not each of the K terms */
+        for (long k = 0; k < K; k++) {
+            double ndl = -hx * r->lx[k] - hy * r->ly[k] + r->lz;
+            if (ndl > 0.0)
+                sum += ndl * (w00 * s00[k] + w01 * s01[k] + w10 * s10[k] + w11 * s11[k]);
+        }
+        out[i] = (float)(sum / (nn * r->o.lights * r->lz));
     }
-    return (float)(sum / (r->o.lights * r->lz));
 }
 
 void relief_shade(relief *r, const float *h, const unsigned char *outside, float *out)
@@ -218,9 +330,8 @@ void relief_shade(relief *r, const float *h, const unsigned char *outside, float
         smooth_pass(r, r->gin);
     gradients(r);
     shadow_maps(r);
+    for (size_t i = 0; i < r->w; i++)
+        interp_axis(r, (long)i, (long)r->nx, &r->col[2 * i], &r->col[2 * i + 1], &r->fcol[i]);
     for (size_t j = 0; j < r->h; j++)
-        for (size_t i = 0; i < r->w; i++) {
-            size_t src = (j / (size_t)r->ss) * r->nx + i / (size_t)r->ss;
-            out[j * r->w + i] = outside && outside[src] ? NAN : shade_point(r, (long)i, (long)j);
-        }
+        shade_row(r, (long)j, outside, out + j * r->w);
 }

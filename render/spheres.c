@@ -9,56 +9,98 @@
 #include <stdlib.h>
 
 #include "image.h"
+#include "occlude.h"
+
+/* One of the two ways of drawing the impostors (see spheres.h). */
+typedef struct sprog {
+    GLuint id;
+    GLint u_cam, u_depth, u_rad, u_edge, u_size;
+} sprog;
 
 struct spheres {
-    GLuint prog, vao, tbo, tbo_tex, lut_tex;
-    GLint u_cam, u_depth, u_rad, u_edge;
+    sprog quads, points;
+    GLuint vao, tbo, tbo_tex, lut_tex;
+    float max_point;   /* largest point size the GL draws, pixels */
     float *data;   /* staging: x, y, z, value per sphere */
     size_t cap;
+    size_t gl_cap; /* spheres the buffer texture holds: grown, never re-made per frame */
+    occlude *occ;  /* drops grains hidden behind nearer ones before GL sees them */
 };
 
 static const char *const vs_src =
     "#version 330 core\n"
     "uniform samplerBuffer uData;\n"  /* x, y, z, value */
+    "uniform sampler1D uLut;\n"
     "uniform vec4 uCam;\n"            /* x0, 2/(x1-x0), z0, 2/(z1-z0) */
     "uniform vec2 uDepth;\n"          /* y0, 1/(y1-y0) */
     "uniform float uRad;\n"
-    "out vec2 vOff; out float vVal; out float vDepth;\n"
+    "out vec2 vOff; flat out vec3 vCol; flat out float vDepth;\n"
     "const vec2 corner[6] = vec2[6](vec2(-1,-1), vec2(1,-1), vec2(1,1),\n"
     "                               vec2(-1,-1), vec2(1,1), vec2(-1,1));\n"
     "void main() {\n"
     "  vec4 d = texelFetch(uData, gl_VertexID / 6);\n"
     "  vOff = corner[gl_VertexID % 6];\n"
-    "  vVal = d.w;\n"
+    /* the colour per vertex, not per fragment: llvmpipe's texture
+     * sampling is costly and a grain has one colour */
+    "  vCol = texture(uLut, d.w).rgb;\n"
     "  vDepth = (d.y - uDepth.x) * uDepth.y;\n"
     "  vec2 c = vec2(d.x, d.z) + uRad * vOff;\n"
     "  gl_Position = vec4((c.x - uCam.x) * uCam.y - 1.0,\n"
     "                     (c.y - uCam.z) * uCam.w - 1.0, 0.0, 1.0);\n"
     "}\n";
 
-/* Ray along +y through the pixel hits the sphere at y_c - sqrt(r^2 - d^2). */
-static const char *const fs_src =
+/* The same sphere as one point sprite of the disc's diameter: a vertex per
+ * grain, no triangle set-up (llvmpipe's per-triangle cost is most of the
+ * drawing when grains are a few pixels across). */
+static const char *const vs_point_src =
     "#version 330 core\n"
+    "uniform samplerBuffer uData;\n"
     "uniform sampler1D uLut;\n"
+    "uniform vec4 uCam;\n"
+    "uniform vec2 uDepth;\n"
+    "uniform float uSize;\n"          /* 2 r in pixels */
+    "flat out vec3 vCol; flat out float vDepth;\n"
+    "void main() {\n"
+    "  vec4 d = texelFetch(uData, gl_VertexID);\n"
+    "  vCol = texture(uLut, d.w).rgb;\n"
+    "  vDepth = (d.y - uDepth.x) * uDepth.y;\n"
+    "  gl_PointSize = uSize;\n"
+    "  gl_Position = vec4((d.x - uCam.x) * uCam.y - 1.0,\n"
+    "                     (d.z - uCam.z) * uCam.w - 1.0, 0.0, 1.0);\n"
+    "}\n";
+
+/* Ray along +y through the pixel hits the sphere at y_c - sqrt(r^2 - d^2).
+ * vOff, the pixel's offset from the centre in radii, comes from the quad's
+ * corners or from the point's coordinate: the first string of the shader. */
+static const char *const fs_quad_head =
+    "#version 330 core\n"
+    "in vec2 vOff;\n"
+    "vec2 offset() { return vOff; }\n";
+static const char *const fs_point_head =
+    "#version 330 core\n"
+    "vec2 offset() { return 2.0 * gl_PointCoord - 1.0; }\n";
+static const char *const fs_src =
     "uniform vec2 uDepth;\n"
     "uniform float uRad;\n"
     "uniform float uEdge;\n"          /* outline width as a fraction of r */
-    "in vec2 vOff; in float vVal; in float vDepth;\n"
+    "flat in vec3 vCol; flat in float vDepth;\n"
     "out vec4 colour;\n"
     "void main() {\n"
+    "  vec2 vOff = offset();\n"
     "  float d2 = dot(vOff, vOff);\n"
     "  if (d2 > 1.0) discard;\n"
     "  gl_FragDepth = clamp(vDepth - sqrt(1.0 - d2) * uRad * uDepth.y, 0.0, 1.0);\n"
-    "  vec3 c = texture(uLut, vVal).rgb;\n"
     /* a thin mid-grey rim separates touching grains of equal colour */
     "  float rim = smoothstep(1.0 - 2.0 * uEdge, 1.0 - uEdge, sqrt(d2));\n"
-    "  colour = vec4(mix(c, vec3(0.45, 0.5, 0.6), rim), 1.0);\n"
+    "  colour = vec4(mix(vCol, vec3(0.45, 0.5, 0.6), rim), 1.0);\n"
     "}\n";
 
-static GLuint compile(GLenum type, const char *src, char *err, size_t errlen)
+static GLuint compile(GLenum type, const char *head, const char *src, char *err,
+                      size_t errlen)
 {
     GLuint sh = glCreateShader(type);
-    glShaderSource(sh, 1, &src, NULL);
+    const char *parts[2] = {head, src};
+    glShaderSource(sh, head ? 2 : 1, head ? parts : &src, NULL);
     glCompileShader(sh);
     GLint ok = 0;
     glGetShaderiv(sh, GL_COMPILE_STATUS, &ok);
@@ -72,34 +114,36 @@ static GLuint compile(GLenum type, const char *src, char *err, size_t errlen)
     return sh;
 }
 
-static int link_program(spheres *s, char *err, size_t errlen)
+static int link_program(sprog *p, const char *vs_text, const char *fs_head, char *err,
+                        size_t errlen)
 {
-    GLuint vs = compile(GL_VERTEX_SHADER, vs_src, err, errlen);
-    GLuint fs = vs ? compile(GL_FRAGMENT_SHADER, fs_src, err, errlen) : 0;
+    GLuint vs = compile(GL_VERTEX_SHADER, NULL, vs_text, err, errlen);
+    GLuint fs = vs ? compile(GL_FRAGMENT_SHADER, fs_head, fs_src, err, errlen) : 0;
     if (!fs) {
         if (vs)
             glDeleteShader(vs);
         return -1;
     }
-    s->prog = glCreateProgram();
-    glAttachShader(s->prog, vs);
-    glAttachShader(s->prog, fs);
-    glLinkProgram(s->prog);
+    p->id = glCreateProgram();
+    glAttachShader(p->id, vs);
+    glAttachShader(p->id, fs);
+    glLinkProgram(p->id);
     glDeleteShader(vs);
     glDeleteShader(fs);
     GLint ok = 0;
-    glGetProgramiv(s->prog, GL_LINK_STATUS, &ok);
+    glGetProgramiv(p->id, GL_LINK_STATUS, &ok);
     if (!ok) {
         snprintf(err, errlen, "GL: sphere program does not link");
         return -1;
     }
-    s->u_cam = glGetUniformLocation(s->prog, "uCam");
-    s->u_depth = glGetUniformLocation(s->prog, "uDepth");
-    s->u_rad = glGetUniformLocation(s->prog, "uRad");
-    s->u_edge = glGetUniformLocation(s->prog, "uEdge");
-    glUseProgram(s->prog);
-    glUniform1i(glGetUniformLocation(s->prog, "uData"), 0);
-    glUniform1i(glGetUniformLocation(s->prog, "uLut"), 1);
+    p->u_cam = glGetUniformLocation(p->id, "uCam");
+    p->u_depth = glGetUniformLocation(p->id, "uDepth");
+    p->u_rad = glGetUniformLocation(p->id, "uRad");
+    p->u_edge = glGetUniformLocation(p->id, "uEdge");
+    p->u_size = glGetUniformLocation(p->id, "uSize");
+    glUseProgram(p->id);
+    glUniform1i(glGetUniformLocation(p->id, "uData"), 0);
+    glUniform1i(glGetUniformLocation(p->id, "uLut"), 1);
     return 0;
 }
 
@@ -110,7 +154,9 @@ spheres *spheres_create(char *err, size_t errlen)
         snprintf(err, errlen, "GL: out of memory");
         return NULL;
     }
-    if (link_program(s, err, errlen)) {
+    s->occ = occlude_create(err, errlen);
+    if (!s->occ || link_program(&s->quads, vs_src, fs_quad_head, err, errlen) ||
+        link_program(&s->points, vs_point_src, fs_point_head, err, errlen)) {
         spheres_destroy(s);
         return NULL;
     }
@@ -122,6 +168,9 @@ spheres *spheres_create(char *err, size_t errlen)
     glTexParameteri(GL_TEXTURE_1D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
     glTexParameteri(GL_TEXTURE_1D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
     glTexParameteri(GL_TEXTURE_1D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    GLfloat range[2] = {1, 1};
+    glGetFloatv(GL_POINT_SIZE_RANGE, range);
+    s->max_point = range[1];
     if (glGetError() != GL_NO_ERROR) {
         snprintf(err, errlen, "GL: cannot set up the sphere renderer");
         spheres_destroy(s);
@@ -134,8 +183,10 @@ void spheres_destroy(spheres *s)
 {
     if (!s)
         return;
-    if (s->prog)
-        glDeleteProgram(s->prog);
+    if (s->quads.id)
+        glDeleteProgram(s->quads.id);
+    if (s->points.id)
+        glDeleteProgram(s->points.id);
     if (s->vao)
         glDeleteVertexArrays(1, &s->vao);
     if (s->tbo)
@@ -144,6 +195,7 @@ void spheres_destroy(spheres *s)
         glDeleteTextures(1, &s->tbo_tex);
     if (s->lut_tex)
         glDeleteTextures(1, &s->lut_tex);
+    occlude_destroy(s->occ);
     free(s->data);
     free(s);
 }
@@ -184,7 +236,7 @@ static size_t stage(spheres *s, size_t n, const float *pos, const float *val, co
         d[1] = p[1];
         d[2] = p[2];
         /* texel centre of the LUT entry, as cmap_rgb picks it */
-        d[3] = isnan(t) ? 0.5f : (float)((lround(t * (CMAP_N - 1)) + 0.5) / CMAP_N);
+        d[3] = isnan(t) ? 0.5f : (float)(((int)(t * (CMAP_N - 1) + 0.5) + 0.5) / CMAP_N);
     }
     return k;
 }
@@ -203,15 +255,17 @@ static void upload_lut(spheres *s, const cmap *m)
     glTexImage1D(GL_TEXTURE_1D, 0, GL_RGB8, CMAP_N, 0, GL_RGB, GL_UNSIGNED_BYTE, rgb);
 }
 
-static void set_uniforms(spheres *s, const spheres_cam *cam, int w, double r)
+static void set_uniforms(const sprog *p, const spheres_cam *cam, int w, double r)
 {
-    glUseProgram(s->prog);
-    glUniform4f(s->u_cam, (float)cam->x0, (float)(2.0 / (cam->x1 - cam->x0)), (float)cam->z0,
+    glUseProgram(p->id);
+    glUniform4f(p->u_cam, (float)cam->x0, (float)(2.0 / (cam->x1 - cam->x0)), (float)cam->z0,
                 (float)(2.0 / (cam->z1 - cam->z0)));
-    glUniform2f(s->u_depth, (float)cam->y0, (float)(1.0 / (cam->y1 - cam->y0)));
-    glUniform1f(s->u_rad, (float)r);
+    glUniform2f(p->u_depth, (float)cam->y0, (float)(1.0 / (cam->y1 - cam->y0)));
+    glUniform1f(p->u_rad, (float)r);
     double rpx = r * w / (cam->x1 - cam->x0);
-    glUniform1f(s->u_edge, (float)(rpx > 1.0 ? 0.9 / rpx : 0.3));
+    glUniform1f(p->u_edge, (float)(rpx > 1.0 ? 0.9 / rpx : 0.3));
+    if (p->u_size >= 0)
+        glUniform1f(p->u_size, (float)(2.0 * rpx));
 }
 
 int spheres_draw(spheres *s, const spheres_cam *cam, int w, int h, size_t n, const float *pos,
@@ -230,25 +284,42 @@ int spheres_draw(spheres *s, const spheres_cam *cam, int w, int h, size_t n, con
     glViewport(0, 0, w, h);
     clear_rgb(bg);
     draw_bar(cam, w, h, bar, bar_z0, bar_z1);
-    size_t k = stage(s, n, pos, val, m);
+    long k = occlude_cull(s->occ, s->data, stage(s, n, pos, val, m), r, cam->x0, cam->x1,
+                          cam->z0, cam->z1, err, errlen);
+    if (k < 0)
+        return -1;
     if (k > 0) {
         upload_lut(s, m);
         glActiveTexture(GL_TEXTURE0);
         glBindBuffer(GL_TEXTURE_BUFFER, s->tbo);
-        glBufferData(GL_TEXTURE_BUFFER, (GLsizeiptr)(k * 4 * sizeof(float)), s->data,
-                     GL_STREAM_DRAW);
+        if ((size_t)k > s->gl_cap) { /* storage grows by half again, then is re-used */
+            s->gl_cap = (size_t)k + (size_t)k / 2;
+            glBufferData(GL_TEXTURE_BUFFER, (GLsizeiptr)(s->gl_cap * 4 * sizeof(float)), NULL,
+                         GL_STREAM_DRAW);
+            glBindTexture(GL_TEXTURE_BUFFER, s->tbo_tex);
+            glTexBuffer(GL_TEXTURE_BUFFER, GL_RGBA32F, s->tbo);
+        }
+        glBufferSubData(GL_TEXTURE_BUFFER, 0, (GLsizeiptr)((size_t)k * 4 * sizeof(float)),
+                        s->data);
         glBindTexture(GL_TEXTURE_BUFFER, s->tbo_tex);
-        glTexBuffer(GL_TEXTURE_BUFFER, GL_RGBA32F, s->tbo);
-        set_uniforms(s, cam, w, r);
+        /* points while the GL draws them that large, else quads */
+        int pts = 2.0 * r * w / (cam->x1 - cam->x0) <= s->max_point;
+        set_uniforms(pts ? &s->points : &s->quads, cam, w, r);
         glEnable(GL_DEPTH_TEST);
         glDepthFunc(GL_LESS);
         glBindVertexArray(s->vao);
-        glDrawArrays(GL_TRIANGLES, 0, (GLsizei)(6 * k));
+        if (pts) {
+            glEnable(GL_PROGRAM_POINT_SIZE);
+            glDrawArrays(GL_POINTS, 0, (GLsizei)k);
+            glDisable(GL_PROGRAM_POINT_SIZE);
+        } else {
+            glDrawArrays(GL_TRIANGLES, 0, (GLsizei)(6 * k));
+        }
         glDisable(GL_DEPTH_TEST);
     }
     GLenum e = glGetError();
     if (e != GL_NO_ERROR) {
-        snprintf(err, errlen, "GL: drawing %zu spheres failed (0x%x)", k, e);
+        snprintf(err, errlen, "GL: drawing %ld spheres failed (0x%x)", k, e);
         return -1;
     }
     return 0;

@@ -530,46 +530,66 @@ static double pixels_per_sigma(const view *v, int rw)
 
 /* ---- drawing */
 
-/* Bilinear value of grid g at continuous cell coordinates (u, v); a NaN
- * neighbour makes it fall back to the nearest cell (no smearing of the
- * cylinder edge or of empty columns). */
-static double grid_sample(const float *g, size_t nx, size_t ny, double u, double v)
+/* Cells either side of continuous cell coordinate u on an axis of n cells
+ * (clamped at the ends) and the weight of the second. */
+typedef struct tap {
+    long c0, c1;
+    double f;
+} tap;
+
+static tap tap_at(double u, size_t n)
 {
     u -= 0.5;
-    v -= 0.5;
-    long i = (long)floor(u), j = (long)floor(v);
-    double fu = u - i, fv = v - j;
-    long i0 = i < 0 ? 0 : i, j0 = j < 0 ? 0 : j;
-    long i1 = i + 1 >= (long)nx ? (long)nx - 1 : i + 1;
-    long j1 = j + 1 >= (long)ny ? (long)ny - 1 : j + 1;
-    i0 = i0 >= (long)nx ? (long)nx - 1 : i0;
-    j0 = j0 >= (long)ny ? (long)ny - 1 : j0;
-    double a = g[j0 * nx + i0], b = g[j0 * nx + i1], c = g[j1 * nx + i0], d = g[j1 * nx + i1];
-    if (isnan(a) || isnan(b) || isnan(c) || isnan(d)) {
-        long in = fu < 0.5 ? i0 : i1, jn = fv < 0.5 ? j0 : j1;
-        return g[jn * nx + in];
-    }
-    return (1 - fv) * ((1 - fu) * a + fu * b) + fv * ((1 - fu) * c + fu * d);
+    long i = (long)floor(u), last = (long)n - 1;
+    tap t = {i < 0 ? 0 : i, i + 1 > last ? last : i + 1, u - i};
+    t.c0 = t.c0 > last ? last : t.c0;
+    return t;
 }
 
-/* Grid g ([ny][nx], row 0 at the lowest y) into rectangle r, +y up. */
+/* Bilinear value of grid g between taps a (x) and b (y); a NaN neighbour
+ * makes it fall back to the nearest cell (no smearing of the cylinder edge
+ * or of empty columns). */
+static double grid_sample(const float *g, size_t nx, tap a, tap b)
+{
+    const float *r0 = g + b.c0 * (long)nx, *r1 = g + b.c1 * (long)nx;
+    double p = r0[a.c0], q = r0[a.c1], c = r1[a.c0], d = r1[a.c1];
+    if (isnan(p) || isnan(q) || isnan(c) || isnan(d))
+        return (b.f < 0.5 ? r0 : r1)[a.f < 0.5 ? a.c0 : a.c1];
+    double fu = a.f, fv = b.f;
+    return (1 - fv) * ((1 - fu) * p + fu * q) + fv * ((1 - fu) * c + fu * d);
+}
+
+/* Grid g ([ny][nx], row 0 at the lowest y) into rectangle r, +y up. The
+ * column taps are the same on every row: worked out once per call (a
+ * 1024-pixel panel is a million samples a frame). */
 static void draw_grid(image *dst, const int r[4], const float *g, size_t nx, size_t ny,
                       const cmap *m)
 {
     uint32_t *px = image_pixels(dst);
     ptrdiff_t st = image_stride(dst);
     int W = image_width(dst), H = image_height(dst);
+    int x0 = r[0] < 0 ? 0 : r[0], x1 = r[0] + r[2] > W ? W : r[0] + r[2];
+    if (x1 <= x0)
+        return;
+    tap *cols = g ? malloc((size_t)(x1 - x0) * sizeof(tap)) : NULL;
+    for (int x = x0; cols && x < x1; x++)
+        cols[x - x0] = tap_at((x + 0.5 - r[0]) / r[2] * (double)nx, nx);
     for (int y = r[1]; y < r[1] + r[3]; y++) {
         if (y < 0 || y >= H)
             continue;
-        double v = (r[1] + r[3] - (y + 0.5)) / r[3] * (double)ny;
-        for (int x = r[0]; x < r[0] + r[2]; x++) {
-            if (x < 0 || x >= W)
-                continue;
-            double u = (x + 0.5 - r[0]) / r[2] * (double)nx;
-            px[y * st + x] = g ? cmap_rgb(m, grid_sample(g, nx, ny, u, v)) : CMAP_NODATA;
+        uint32_t *row = px + y * st;
+        if (!g) {
+            for (int x = x0; x < x1; x++)
+                row[x] = CMAP_NODATA;
+            continue;
         }
+        tap b = tap_at((r[1] + r[3] - (y + 0.5)) / r[3] * (double)ny, ny);
+        for (int x = x0; x < x1; x++)
+            row[x] = cols ? cmap_rgb(m, grid_sample(g, nx, cols[x - x0], b))
+                          : cmap_rgb(m, grid_sample(g, nx, tap_at((x + 0.5 - r[0]) / r[2] *
+                                                                  (double)nx, nx), b));
     }
+    free(cols);
 }
 
 static void draw_top(view *v, const simfile_frame *fr, image *dst, const int r[4])

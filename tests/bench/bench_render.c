@@ -2,11 +2,16 @@
  * 1e5 synthetic grains (full particle data, so each frame also bins the
  * grains with fields_compute, as granrender does for such files).
  *   render         = view(s) + overlays into the frame image
- *   render+encode  = that plus libx264 encoding (mp4_write)
+ *   render+encode  = that plus libx264 encoding (mp4_write), wall clock of
+ *                    the pipeline: mp4_write hands the frame to the movie's
+ *                    encoder thread, so frame k+1 is drawn while k encodes
  *   encode alone   = mp4_write of the same frames, already drawn
- * Usage: bench_render [FRAMES (default 40) [VIEW]]. Encoding
- * times include the encoder's final flush (x264 looks 30 frames ahead). Prints a
- * Markdown table; results go to tests/bench/RESULTS-render.md by hand. */
+ *   ratio          = render+encode / encode alone (goal >= 0.8)
+ *   CPU ms/frame   = CPU time of the whole process (all threads) per frame
+ * Usage: bench_render [FRAMES (default 40) [VIEW]]. Encoding times include
+ * the encoder's final flush (x264 looks 30 frames ahead); render+encode and
+ * encode alone alternate REPS times and the best of each is printed. Prints
+ * a Markdown table; results go to tests/bench/RESULTS-render.md by hand. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -24,11 +29,22 @@
 
 #define PI 3.14159265358979323846
 #define SIZE 1024
+#define REPS 2 /* turns of render + encode against encode alone */
 
 static double now(void)
 {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+/* CPU seconds of the whole process (all threads: llvmpipe's, x264's, the
+ * movie's encoder thread): on a shared machine wall-clock figures swing
+ * with other jobs' load, CPU per frame much less. */
+static double cpu(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
     return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
@@ -54,14 +70,14 @@ typedef struct result {
 } result;
 
 /* Encode `frames` frames cycling through the NSET rendered images. */
-static int encode_alone(image *const *im, int nset, int frames, double *fps, char *err,
-                        size_t errlen)
+static int encode_alone(image *const *im, int nset, int frames, double *fps, double *cpu_ms,
+                        char *err, size_t errlen)
 {
     mp4_opts mo = {.fps = 25, .crf = 20};
     mp4 *m = mp4_open("bench_encode.mp4", SIZE, SIZE, &mo, err, errlen);
     if (!m)
         return -1;
-    double t0 = now();
+    double t0 = now(), c0 = cpu();
     for (int f = 0; f < frames; f++) {
         const image *x = im[f % nset];
         if (mp4_write(m, image_cpixels(x), image_stride(x), err, errlen)) {
@@ -72,10 +88,11 @@ static int encode_alone(image *const *im, int nset, int frames, double *fps, cha
     if (mp4_close(m, err, errlen))
         return -1;
     *fps = frames / (now() - t0);
+    *cpu_ms = 1e3 * (cpu() - c0) / frames;
     return 0;
 }
 
-static int measure(int kind, size_t n, int frames, glctx *gl, double fps[3], char *err,
+static int measure(int kind, size_t n, int frames, glctx *gl, double fps[6], char *err,
                    size_t errlen)
 {
     enum { NSET = 4 }; /* distinct frames, cycled, so the encoder sees motion */
@@ -108,41 +125,59 @@ static int measure(int kind, size_t n, int frames, glctx *gl, double fps[3], cha
     if (view_fix_range(v, err, errlen))
         goto done;
     lay = layout_create(SIZE, SIZE, &v, 1, NULL, 0, err, errlen);
-    mp4_opts mo = {.fps = 25, .crf = 20};
-    m = lay ? mp4_open("bench_render.mp4", SIZE, SIZE, &mo, err, errlen) : NULL;
-    if (!m)
+    if (!lay)
         goto done;
-    double t0 = now();
+    double t0 = now(), c0 = cpu();
     for (int f = 0; f < frames; f++)
         if (layout_draw(lay, &in, &fr[f % NSET], (size_t)f, err, errlen))
             goto done;
-    double t1 = now();
-    for (int f = 0; f < frames; f++) {
-        const image *im = layout_image(lay);
-        if (layout_draw(lay, &in, &fr[f % NSET], (size_t)f, err, errlen) ||
-            mp4_write(m, image_cpixels(im), image_stride(im), err, errlen))
-            goto done;
-    }
-    /* the encoder holds frames back (lookahead): the flush belongs to the time */
-    int crc = mp4_close(m, err, errlen);
-    m = NULL;
-    if (crc)
-        goto done;
-    double t2 = now();
-    /* the same frames, already drawn, through the encoder alone */
+    fps[0] = frames / (now() - t0);
+    fps[3] = 1e3 * (cpu() - c0) / frames;
+    /* the same frames, already drawn, for the encoder alone */
     for (int s = 0; s < NSET; s++) {
         copy[s] = image_create(SIZE, SIZE, err, errlen);
         if (!copy[s] || layout_draw(lay, &in, &fr[s], (size_t)s, err, errlen))
             goto done;
         image_blit(copy[s], layout_image(lay), 0, 0);
     }
-    if (encode_alone(copy, NSET, frames, &fps[1], err, errlen))
-        goto done;
-    fps[0] = frames / (t1 - t0);
-    fps[2] = frames / (t2 - t1);
-    char png[64]; /* the last frame, to look at */
+    char png[64]; /* the last of the set, to look at */
     snprintf(png, sizeof png, "bench_%s_%zu.png", view_name(kind), n);
-    rc = pngio_write(png, layout_image(lay), err, errlen);
+    if (pngio_write(png, layout_image(lay), err, errlen))
+        goto done;
+    /* render + encode and encode alone take turns, REPS times, and the best
+     * of each counts: other jobs' load on a shared machine comes and goes
+     * within seconds, and one run of each would compare different loads */
+    for (int rep = 0; rep < REPS; rep++) {
+        mp4_opts mo = {.fps = 25, .crf = 20};
+        m = mp4_open("bench_render.mp4", SIZE, SIZE, &mo, err, errlen);
+        if (!m)
+            goto done;
+        double t1 = now(), c1 = cpu();
+        for (int f = 0; f < frames; f++) {
+            const image *im = layout_image(lay);
+            if (layout_draw(lay, &in, &fr[f % NSET], (size_t)f, err, errlen) ||
+                mp4_write(m, image_cpixels(im), image_stride(im), err, errlen))
+                goto done;
+        }
+        /* the encoder holds frames back (lookahead), and its thread may still
+         * be encoding: the flush belongs to the time (wall clock of the pipeline) */
+        int crc = mp4_close(m, err, errlen);
+        m = NULL;
+        if (crc)
+            goto done;
+        double both = frames / (now() - t1), both_cpu = 1e3 * (cpu() - c1) / frames, enc, enc_cpu;
+        if (encode_alone(copy, NSET, frames, &enc, &enc_cpu, err, errlen))
+            goto done;
+        if (both > fps[2]) {
+            fps[2] = both;
+            fps[5] = both_cpu;
+        }
+        if (enc > fps[1]) {
+            fps[1] = enc;
+            fps[4] = enc_cpu;
+        }
+    }
+    rc = 0;
 done:
     if (mp4_close(m, rc ? NULL : err, errlen))
         rc = -1;
@@ -170,14 +205,15 @@ int main(int argc, char **argv)
     }
     printf("GL: %s\nframe %dx%d, %d frames per figure\n\n", glctx_renderer(gl), SIZE, SIZE,
            frames);
-    printf("| view | grains | render fps | encode alone fps | render+encode fps |\n"
-           "|---|---|---|---|---|\n");
+    printf("| view | grains | render fps | encode alone fps | render+encode fps | ratio | "
+           "CPU ms/frame: render | encode | both |\n"
+           "|---|---|---|---|---|---|---|---|---|\n");
     static const int kinds[] = {FIELDS_VIEW_TOP, FIELDS_VIEW_HEIGHT, FIELDS_VIEW_SIDE,
                                 FIELDS_VIEW_MOMENTUM, FIELDS_VIEW_SPACETIME};
     static const size_t counts[] = {10000, 100000};
     for (size_t c = 0; c < 2; c++)
         for (size_t k = 0; k < 5; k++) {
-            double fps[3] = {0, 0, 0};
+            double fps[6] = {0, 0, 0, 0, 0, 0};
             if (only && strcmp(only, view_name(kinds[k])))
                 continue;
             if (measure(kinds[k], counts[c], frames, gl, fps, err, sizeof err)) {
@@ -185,8 +221,9 @@ int main(int argc, char **argv)
                 glctx_destroy(gl);
                 return 1;
             }
-            printf("| %s | %zu | %.1f | %.1f | %.1f |\n", view_name(kinds[k]), counts[c], fps[0],
-                   fps[1], fps[2]);
+            printf("| %s | %zu | %.1f | %.1f | %.1f | %.2f | %.1f | %.1f | %.1f |\n",
+                   view_name(kinds[k]), counts[c], fps[0], fps[1], fps[2], fps[2] / fps[1],
+                   fps[3], fps[4], fps[5]);
             fflush(stdout);
         }
     glctx_destroy(gl);
