@@ -32,6 +32,7 @@ enum { SER_OTHER = 0, SER_PARTICLES, SER_FIELD };
 struct h5s {
     hid_t file;
     char path[SCENE_STR];
+    char tmp[SCENE_STR + 8];  /* PATH.part until the header is on disk */
     series s[MAX_SERIES];
     int ns;
     int pos_id, vel_id, ang_id;
@@ -273,6 +274,37 @@ static int write_header(h5s *h, const scene *sc, const h5s_geom *geo)
     return bad | write_parameters(h, sc, geo);
 }
 
+/* File access with a metadata cache that never evicts. HDF5 writes dirty
+ * metadata when it evicts it; between two flushes that can put a chunk index
+ * or an extent on disk that points past the end of the space the superblock
+ * records, and a run killed then leaves frames h5py cannot read ("addr
+ * overflow"). Without evictions the file on disk changes its metadata only in
+ * H5Fflush, once per frame, so a kill between flushes leaves the last flushed
+ * state plus raw data beyond it. */
+static hid_t crash_safe_fapl(void)
+{
+    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+    if (fapl < 0)
+        return H5P_DEFAULT;
+    H5AC_cache_config_t cfg;
+    cfg.version = H5AC__CURR_CACHE_CONFIG_VERSION;
+    if (H5Pget_mdc_config(fapl, &cfg) >= 0) {
+        cfg.set_initial_size = 1;
+        cfg.initial_size = 16 * 1024 * 1024;
+        cfg.max_size = 64 * 1024 * 1024;
+        cfg.min_size = 16 * 1024 * 1024;
+        cfg.incr_mode = H5C_incr__off;
+        cfg.flash_incr_mode = H5C_flash_incr__off;
+        cfg.decr_mode = H5C_decr__off;
+        cfg.evictions_enabled = 0;
+        if (H5Pset_mdc_config(fapl, &cfg) < 0) {
+            H5Pclose(fapl);
+            return H5P_DEFAULT;
+        }
+    }
+    return fapl;
+}
+
 h5s *h5s_create(const char *path, int force, const scene *sc, const h5s_geom *geo,
                 char *err, size_t errlen)
 {
@@ -289,7 +321,16 @@ h5s *h5s_create(const char *path, int force, const scene *sc, const h5s_geom *ge
     snprintf(h->path, sizeof h->path, "%s", path);
     h->compress = sc->compress;
     h->pos_id = h->vel_id = h->ang_id = -1;
-    h->file = H5Fcreate(path, force ? H5F_ACC_TRUNC : H5F_ACC_EXCL, H5P_DEFAULT, H5P_DEFAULT);
+    /* The file is built under PATH.part and renamed once its header is on
+     * disk: a run killed before that leaves no PATH at all, never a PATH that
+     * HDF5 cannot open. */
+    char tmp[SCENE_STR + 8];
+    snprintf(tmp, sizeof tmp, "%s.part", path);
+    snprintf(h->tmp, sizeof h->tmp, "%s", tmp);
+    hid_t fapl = crash_safe_fapl();
+    h->file = H5Fcreate(tmp, H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+    if (fapl != H5P_DEFAULT)
+        H5Pclose(fapl);
     if (h->file < 0) {
         snprintf(err, errlen, "%s: cannot create the file: %s", path,
                  errno ? strerror(errno) : "HDF5 refused it");
@@ -356,6 +397,12 @@ h5s *h5s_create(const char *path, int force, const scene *sc, const h5s_geom *ge
         h5s_close(h, 0, NULL, 0);
         return NULL;
     }
+    if (rename(tmp, path) != 0) {
+        snprintf(err, errlen, "%s: cannot rename %s to it: %s", path, tmp, strerror(errno));
+        h5s_close(h, 0, NULL, 0);
+        return NULL;
+    }
+    h->tmp[0] = '\0';
     return h;
 }
 
@@ -536,6 +583,8 @@ int h5s_close(h5s *h, int complete, char *err, size_t errlen)
     }
     if (h->file >= 0 && H5Fclose(h->file) < 0)
         bad = 1;
+    if (h->tmp[0])
+        unlink(h->tmp); /* failed before the header was complete */
     if (bad && err)
         fail(err, errlen, h->path, "the end of the run");
     free(h);
