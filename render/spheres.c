@@ -7,6 +7,7 @@
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "image.h"
 #include "occlude.h"
@@ -241,6 +242,26 @@ static size_t stage(spheres *s, size_t n, const float *pos, const float *val, co
     return k;
 }
 
+/* Moves the spheres whose centre is inside the window (by a margin the
+ * shader's rounding cannot cross) to the front of d; returns how many. */
+static size_t centres_inside_first(float *d, size_t n, const spheres_cam *cam)
+{
+    double mx = 1e-4 * (cam->x1 - cam->x0), mz = 1e-4 * (cam->z1 - cam->z0);
+    size_t a = 0;
+    for (size_t i = 0; i < n; i++) {
+        const float *p = d + 4 * i;
+        if (p[0] > cam->x0 + mx && p[0] < cam->x1 - mx && p[2] > cam->z0 + mz &&
+            p[2] < cam->z1 - mz) {
+            float t[4];
+            memcpy(t, d + 4 * a, sizeof t);
+            memmove(d + 4 * a, p, sizeof t);
+            memcpy(d + 4 * i, t, sizeof t);
+            a++;
+        }
+    }
+    return a;
+}
+
 static void upload_lut(spheres *s, const cmap *m)
 {
     unsigned char rgb[CMAP_N * 3];
@@ -288,6 +309,13 @@ int spheres_draw(spheres *s, const spheres_cam *cam, int w, int h, size_t n, con
                           cam->z0, cam->z1, err, errlen);
     if (k < 0)
         return -1;
+    /* Points while the GL draws them that large, else quads. A point whose
+     * centre is outside the window is clipped whole (GL 4.5, 13.5), not cut
+     * at the border: those grains go last, as quads (gl_VertexID counts
+     * from glDrawArrays' `first`, so the quads start at sphere ki). */
+    size_t ki = k > 0 && 2.0 * r * w / (cam->x1 - cam->x0) <= s->max_point
+                    ? centres_inside_first(s->data, (size_t)k, cam)
+                    : 0;
     if (k > 0) {
         upload_lut(s, m);
         glActiveTexture(GL_TEXTURE0);
@@ -302,18 +330,18 @@ int spheres_draw(spheres *s, const spheres_cam *cam, int w, int h, size_t n, con
         glBufferSubData(GL_TEXTURE_BUFFER, 0, (GLsizeiptr)((size_t)k * 4 * sizeof(float)),
                         s->data);
         glBindTexture(GL_TEXTURE_BUFFER, s->tbo_tex);
-        /* points while the GL draws them that large, else quads */
-        int pts = 2.0 * r * w / (cam->x1 - cam->x0) <= s->max_point;
-        set_uniforms(pts ? &s->points : &s->quads, cam, w, r);
         glEnable(GL_DEPTH_TEST);
         glDepthFunc(GL_LESS);
         glBindVertexArray(s->vao);
-        if (pts) {
+        if (ki > 0) {
+            set_uniforms(&s->points, cam, w, r);
             glEnable(GL_PROGRAM_POINT_SIZE);
-            glDrawArrays(GL_POINTS, 0, (GLsizei)k);
+            glDrawArrays(GL_POINTS, 0, (GLsizei)ki);
             glDisable(GL_PROGRAM_POINT_SIZE);
-        } else {
-            glDrawArrays(GL_TRIANGLES, 0, (GLsizei)(6 * k));
+        }
+        if ((size_t)k > ki) {
+            set_uniforms(&s->quads, cam, w, r);
+            glDrawArrays(GL_TRIANGLES, (GLint)(6 * ki), (GLsizei)(6 * ((size_t)k - ki)));
         }
         glDisable(GL_DEPTH_TEST);
     }

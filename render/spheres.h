@@ -1,10 +1,17 @@
 /* spheres: grains drawn with GL as screen-aligned impostors.
  *
- * Each sphere is one non-instanced quad (6 vertices, the sphere index is
- * gl_VertexID / 6) whose data comes from a buffer texture; the fragment
- * shader discards outside the disc and writes the exact ray-sphere depth of
- * an orthographic ray, so nearer grains hide farther ones pixel by pixel.
- * On llvmpipe this beats instanced meshes 10-30x (DESIGN.md section 7).
+ * Each sphere is one point sprite of the disc's diameter (a vertex per
+ * grain), or, when that is larger than the GL's largest point, one
+ * non-instanced quad (6 vertices, the sphere index is gl_VertexID / 6); the
+ * data comes from a buffer texture; the fragment shader discards outside
+ * the disc and writes the exact ray-sphere depth of an orthographic ray, so
+ * nearer grains hide farther ones pixel by pixel. On llvmpipe this beats
+ * instanced meshes 10-30x (DESIGN.md section 7), and points beat quads when
+ * grains are a few pixels across (no triangle set-up).
+ *
+ * Grains that no pixel can show (behind nearer ones, or outside the
+ * window) are dropped on the CPU first (occlude.h): with gl_FragDepth
+ * written, llvmpipe shades every fragment of every grain drawn.
  *
  * The camera looks along +y (the side view): x across, z up.
  */

@@ -156,6 +156,40 @@ static void test_side_colour(void **st)
     image_destroy(im);
 }
 
+/* A grain centred just outside a --window still shows the part of its disc
+ * inside (point sprites would be clipped whole: those are drawn as quads),
+ * and a grain hidden right behind another leaves no trace while one only
+ * partly behind shows its uncovered part (the CPU culling is exact). */
+static void test_side_window_and_hidden(void **st)
+{
+    glctx *gl = *st;
+    /* A in front (black), B right behind A (white, hidden), C behind and
+     * offset by 1.2 sigma (white, half visible), D centred 0.3 outside x1 */
+    float pos[] = {10, 1, 3, 10, 3, 3, 11.2f, 3, 3, 20.3f, 2, 3};
+    float vel[] = {0, 0, 0, 2, 0, 0, 2, 0, 0, 2, 0, 0};
+    write_grains("t_side3.h5", 4, pos, vel);
+    view_opts o;
+    view_opts_default(&o);
+    o.has_range = 1;
+    o.lo = 0;
+    o.hi = 2;
+    o.x0 = 0;
+    o.x1 = 20;
+    image *im = image_create(400, 120, err, sizeof err);
+    draw_one("t_side3.h5", FIELDS_VIEW_SIDE, &o, gl, im);
+    /* 20 px per sigma; z range [-1.5, 3.5 + 0.5] is 110 rows, centred */
+    int h = (int)lround(400 / (20.0 / 5.5)), y0 = (120 - h) / 2;
+    int yc = y0 + (int)((4.0 - 3.0) / 5.5 * h);
+    uint32_t bg = px_at(im, 300, yc);
+    pngio_write("t_side3.png", im, err, sizeof err);
+    assert_true(IMAGE_R(px_at(im, 200, yc)) < 10);   /* A's centre: A, not B */
+    assert_true(IMAGE_R(px_at(im, 195, yc)) < 10);
+    assert_true(IMAGE_R(px_at(im, 230, yc)) > 250);  /* C's uncovered part */
+    assert_int_not_equal(px_at(im, 399, yc), bg);    /* D's inner sliver */
+    assert_true(IMAGE_R(px_at(im, 399, yc)) > 200);
+    image_destroy(im);
+}
+
 static void fill_ridges(float *g, int nx, int ny, double amp, double lambda)
 {
     for (int j = 0; j < ny; j++)
@@ -446,6 +480,7 @@ int main(void)
         cmocka_unit_test(test_height_grey_levels),
         cmocka_unit_test_setup_teardown(test_side_pixel, gl_setup, gl_teardown),
         cmocka_unit_test_setup_teardown(test_side_colour, gl_setup, gl_teardown),
+        cmocka_unit_test_setup_teardown(test_side_window_and_hidden, gl_setup, gl_teardown),
         cmocka_unit_test_setup_teardown(test_side_stored_slab, gl_setup, gl_teardown),
         cmocka_unit_test(test_spacetime_stored),
         cmocka_unit_test(test_momentum_stored),
