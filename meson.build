@@ -5,7 +5,7 @@ project('gransim', 'c',
   default_options : ['c_std=c17', 'warning_level=2', 'buildtype=release', 'b_ndebug=if-release'])
 
 # IEEE arithmetic matters: event times are roots of nearly-degenerate functions
-# and the energy tests hold to 1e-9. Never add -ffast-math or -Ofast here.
+# and the energy tests hold to 1e-9: never add fast-math or unsafe-math flags here.
 cc = meson.get_compiler('c')
 add_project_arguments(cc.get_supported_arguments([
   '-D_DEFAULT_SOURCE', '-Wshadow', '-Wstrict-prototypes',
