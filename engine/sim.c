@@ -241,9 +241,9 @@ static double predict_cell(sim *s, int i, event *e)
                 x.zb = hi;
                 x.dir = 1;
                 double tu = pred_first_root(gap_rider_z, kink_drive, &x, s->now, horizon, &o,
-                                            &s->cnt.root_iters);
+                                            &s->cnt.root_iters) - s->now;
                 if (tu < t) {
-                    t = tu - s->now;
+                    t = tu;
                     dir = 1;
                 }
             }
@@ -251,9 +251,9 @@ static double predict_cell(sim *s, int i, event *e)
                 x.zb = lo;
                 x.dir = -1;
                 double td = pred_first_root(gap_rider_z, kink_drive, &x, s->now, horizon, &o,
-                                            &s->cnt.root_iters);
-                if (td - s->now < t) {
-                    t = td - s->now;
+                                            &s->cnt.root_iters) - s->now;
+                if (td < t) {
+                    t = td;
                     dir = -1;
                 }
             }
@@ -1104,13 +1104,12 @@ int sim_check(sim *s, char *err, size_t errlen)
                      hypot(r[0], r[1]) - s->Rc);
             return 1;
         }
-        int c[3], cc[3];
+        int c[3];
         grid_coords(s->gr, s->gr->cell[i], c);
         for (int d = 0; d < 3; d++) {
             double lo, hi;
             grid_bounds(s->gr, c[d], d, &lo, &hi);
             if (r[d] < lo - tol || r[d] > hi + tol) {
-                grid_locate(s->gr, r, cc);
                 snprintf(err, errlen, "invariant: grain %zu at %g is outside its cell [%g, %g] "
                          "along axis %d", i, r[d], lo, hi, d);
                 return 1;
