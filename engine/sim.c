@@ -60,6 +60,18 @@ typedef struct grain {
     int state;
 } grain;
 
+/* The stall guard (see stall_check). The largest rates measured over its
+ * windows in legitimate stiff runs (8 x 8 N = 6 at Gamma 0, 0.8, 20 and
+ * e0 = 0.1; 4 x 4 N = 30; 5 x 5 N = 20 with mu = 1 and Gamma = 20; a dense
+ * cylinder D = 10, N = 12): mean 1.1e4 events per grain per time, busiest
+ * grain 1.9e5, root-search steps 4.6e4 per grain per time (all mu = 1,
+ * N = 20). The limits sit 90x, 500x and 2000x above. */
+#define STALL_EV_WINDOW 1000000     /* events per window, at least (else 100 n) */
+#define STALL_ROOT_WINDOW 20000000  /* root-search steps per window, at least (else 2e4 n) */
+#define STALL_RATE 1e6              /* mean events per grain per time unit */
+#define STALL_GRAIN_RATE 1e8        /* events of the busiest grain per time unit */
+#define STALL_ROOT_RATE 1e8         /* mean root-search steps per grain per time unit */
+
 /* What only the grain's own events touch. */
 typedef struct grain_cold {
     double w[3];
@@ -77,6 +89,12 @@ typedef struct event {
     int dim, dir;     /* cell crossing: dimension and direction */
 } event;
 
+/* A window of the stall guard: work done and time at its start, its length. */
+typedef struct stall_win {
+    uint64_t k0, len;
+    double t0;
+} stall_win;
+
 struct sim {
     scene sc;
     drive *dr;
@@ -87,6 +105,9 @@ struct sim {
     grain_cold *cold;
     event *ev;
     int *id;               /* original label of the grain in each slot */
+    stall_win ev_win;      /* stall guard (stall_check): events and stale entries */
+    stall_win root_win;    /* stall guard: root-search steps */
+    uint32_t *wev;         /* events of each grain (original label) in ev_win */
     void *scratch;         /* reordering buffer */
     uint64_t next_reorder; /* event count of the next spatial reordering */
     double now;
@@ -694,6 +715,9 @@ static int step(sim *s, double t_stop)
         i = cal_top(s->cal);
         e = s->ev[i];
     }
+    s->wev[s->id[i]]++;
+    if (e.type == EV_PAIR)
+        s->wev[s->id[e.partner]]++;
     switch (e.type) {
     case EV_PAIR: do_pair(s, i, e.partner); break;
     case EV_PLATE: do_plate(s, i); break;
@@ -870,6 +894,7 @@ sim *sim_create(const scene *sc, char *err, size_t errlen)
     s->p = aligned_alloc(64, ((s->n * sizeof *s->p + 63) / 64) * 64);
     s->cold = calloc(s->n, sizeof *s->cold);
     s->id = malloc(s->n * sizeof *s->id);
+    s->wev = calloc(s->n, sizeof *s->wev);
     s->scratch = malloc(scratch_offset(s->n) + s->n * sizeof(grain));
     if (s->p)
         memset(s->p, 0, s->n * sizeof *s->p);
@@ -877,7 +902,7 @@ sim *sim_create(const scene *sc, char *err, size_t errlen)
     s->fpos = malloc(3 * s->n * sizeof *s->fpos);
     s->fvel = malloc(3 * s->n * sizeof *s->fvel);
     s->fang = malloc(3 * s->n * sizeof *s->fang);
-    if (!s->cal || !s->p || !s->cold || !s->id || !s->scratch || !s->ev || !s->fpos || !s->fvel || !s->fang) {
+    if (!s->cal || !s->p || !s->cold || !s->id || !s->wev || !s->scratch || !s->ev || !s->fpos || !s->fvel || !s->fang) {
         snprintf(err, errlen, "out of memory for %zu grains", s->n);
         goto fail;
     }
@@ -892,6 +917,9 @@ sim *sim_create(const scene *sc, char *err, size_t errlen)
     }
     rebuild(s);
     s->next_reorder = REORDER_EVENTS_PER_GRAIN * (uint64_t)s->n;
+    s->ev_win.len = 100 * (uint64_t)s->n > STALL_EV_WINDOW ? 100 * (uint64_t)s->n : STALL_EV_WINDOW;
+    s->root_win.len = 20000 * (uint64_t)s->n > STALL_ROOT_WINDOW ? 20000 * (uint64_t)s->n
+                                                                 : STALL_ROOT_WINDOW;
     return s;
 fail:
     sim_destroy(s);
@@ -908,6 +936,7 @@ void sim_destroy(sim *s)
     free(s->p);
     free(s->cold);
     free(s->id);
+    free(s->wev);
     free(s->scratch);
     free(s->ev);
     free(s->fpos);
@@ -954,35 +983,92 @@ typedef struct runctl {
     double last_wall;
 } runctl;
 
-/* A run whose clock stops, or crawls (a cycle of events at one instant, or
- * a Zeno sequence the rules do not catch), is stopped with a message instead
- * of running on for ever: over every window of max(1e6, 100 n) events the
- * rate must stay below 1e6 events per grain per time unit. Real runs stay
- * below ~1e3 (a static N = 30 bed, the most chattering case measured, makes
- * ~1e3 collisions per grain per time unit). */
-#define STALL_MIN_WINDOW 1000000
-#define STALL_RATE 1e6
+/* A run whose clock stops, or crawls (a cycle of events at one instant, a
+ * Zeno sequence the rules do not catch, or a first-root search creeping
+ * along a grazing contact), is stopped with a message instead of running on
+ * for ever. Over every window of max(1e6, 100 n) events (stale entries
+ * included):
+ *  (a) the mean rate must stay below STALL_RATE events per grain per time;
+ *  (b) the busiest grain must take part in fewer than STALL_GRAIN_RATE events
+ *      per time unit: a few chattering grains in a large bed barely move (a).
+ * Over every window of max(2e7, 2e4 n) root-search steps:
+ *  (c) the mean must stay below STALL_ROOT_RATE steps per grain per time: a
+ *      search creeping along a grazing contact executes no events at all
+ *      (the rest_stack = 0 bed at Gamma = 0.8: ~1e12). This window is long
+ *      because legitimate bursts exist: when a compacted layer takes off, the
+ *      searches of its grains against still-riding neighbours spend ~2800
+ *      steps per grain at one instant (e0 = 0.1, Gamma = 3: 1.1e6 for 384
+ *      grains); (c) fires at one instant only past 1e4 steps per grain.
+ * The measured maxima of legitimate runs are beside the limits at the top.
+ * The windows live in the sim, not in one call, so that many short
+ * sim_advance calls are watched as one run. */
+
+/* What to change when the guard fires. */
+static const char *stall_hint(const sim *s)
+{
+    return s->sc.rest_stack ? "raise [numerics] rest_speed or tc"
+                            : "set [numerics] rest_stack = 1, or raise rest_speed or tc";
+}
+
+static void stall_restart(stall_win *w, uint64_t k, double t)
+{
+    w->k0 = k;
+    w->t0 = t;
+}
+
+static int stall_check(sim *s, char *err, size_t errlen)
+{
+    uint64_t ev = s->cnt.events + s->cnt.stale, rt = s->cnt.root_iters;
+    if (ev - s->ev_win.k0 >= s->ev_win.len) {
+        double dt = s->now - s->ev_win.t0;
+        double rate = (double)(ev - s->ev_win.k0) / (double)s->n / dt;
+        uint32_t top = 0;
+        size_t busiest = 0;
+        for (size_t i = 0; i < s->n; i++)
+            if (s->wev[i] > top) {
+                top = s->wev[i];
+                busiest = i;
+            }
+        double grate = (double)top / dt;
+        if (!(rate < STALL_RATE)) {
+            snprintf(err, errlen, "the event loop stalled at t = %.17g: %.3g events per grain per "
+                     "time unit over the last %llu events (chatter the rules do not catch); %s",
+                     s->now, rate, (unsigned long long)(ev - s->ev_win.k0), stall_hint(s));
+            return 1;
+        }
+        if (!(grate < STALL_GRAIN_RATE)) {
+            snprintf(err, errlen, "the event loop stalled at t = %.17g: grain %zu took part in "
+                     "%.3g events per time unit over the last %llu events (chatter the rules do "
+                     "not catch); %s", s->now, busiest, grate,
+                     (unsigned long long)(ev - s->ev_win.k0), stall_hint(s));
+            return 1;
+        }
+        memset(s->wev, 0, s->n * sizeof *s->wev);
+        stall_restart(&s->ev_win, ev, s->now);
+    }
+    if (rt - s->root_win.k0 >= s->root_win.len) {
+        double rate = (double)(rt - s->root_win.k0) / (double)s->n / (s->now - s->root_win.t0);
+        if (!(rate < STALL_ROOT_RATE)) {
+            snprintf(err, errlen, "the event loop stalled at t = %.17g: the first-root search took "
+                     "%.3g steps per grain per time unit over the last %llu steps (a search "
+                     "creeping along a grazing contact); %s", s->now, rate,
+                     (unsigned long long)(rt - s->root_win.k0), stall_hint(s));
+            return 1;
+        }
+        stall_restart(&s->root_win, rt, s->now);
+    }
+    return 0;
+}
 
 static int run_until(sim *s, double t, runctl *rc, char *err, size_t errlen)
 {
     uint64_t k = 0;
-    double t_mark = s->now;
-    uint64_t k_mark = 0;
-    uint64_t window = s->n * 100 > STALL_MIN_WINDOW ? (uint64_t)s->n * 100 : STALL_MIN_WINDOW;
     while (step(s, t)) {
         k++;
-        if (k - k_mark >= window) {
-            double rate = (double)(k - k_mark) / (double)s->n / (s->now - t_mark);
-            if (!(rate < STALL_RATE)) {
-                snprintf(err, errlen, "the event loop stalled at t = %.17g: %.3g events per grain "
-                         "per time unit over the last %llu events (chatter the rules do not "
-                         "catch); raise [numerics] rest_speed or tc", s->now, rate,
-                         (unsigned long long)(k - k_mark));
-                return 1;
-            }
-            t_mark = s->now;
-            k_mark = k;
-        }
+        if ((s->cnt.events + s->cnt.stale - s->ev_win.k0 >= s->ev_win.len ||
+             s->cnt.root_iters - s->root_win.k0 >= s->root_win.len) &&
+            stall_check(s, err, errlen))
+            return 1;
         if (s->sc.check_every > 0 && s->cnt.events % (uint64_t)s->sc.check_every == 0) {
             if (sim_check(s, err, errlen))
                 return 1;

@@ -233,6 +233,38 @@ static void test_gamma20_deep(void **state)
     sim_destroy(s);
 }
 
+/* The stall guard. With rest_stack = 0 a bed at Gamma = 0.8 (8 x 8, N = 6)
+ * ends in a chatter the rules cannot catch: a grain sliding down a riding
+ * grain, whose first-root search creeps along the grazing contact (the
+ * numerics report's section 5). The run must stop with the guard's message,
+ * which names the knob to change, after a bounded amount of work: the
+ * guard watches root-search steps over windows of max(2e7, 2e4 n) steps
+ * (engine/sim.c, stall_check), so it must fire within a few windows; before
+ * the root steps were watched it crawled past a 30 CPU-s limit. The work
+ * bound (1e8: five windows) is deterministic, not a timing assert. */
+static void test_stall_guard_rest_stack0(void **state)
+{
+    (void)state;
+    static scene sc;
+    char err[1024] = "";
+    const char *sets[] = {"layer.lx=8", "layer.ly=8", "layer.depth=6", "drive.gamma=0.8",
+                          "numerics.rest_stack=0", "run.settle_cycles=1", "run.cycles=3"};
+    stiff_load(&sc, sets, 7);
+    sim *s = sim_create(&sc, err, sizeof err);
+    assert_non_null(s);
+    int rc = sim_run(s, NULL, NULL, NULL, NULL, err, sizeof err);
+    const sim_counters *k = sim_get_counters(s);
+    uint64_t work = k->events + k->stale + k->root_iters;
+    print_message("rest_stack = 0, Gamma = 0.8: rc %d after %llu units of work at t = %.3f: %s\n",
+                  rc, (unsigned long long)work, sim_time(s), err);
+    assert_int_equal(rc, 1);
+    assert_non_null(strstr(err, "stalled"));
+    assert_non_null(strstr(err, "first-root search"));
+    assert_non_null(strstr(err, "rest_stack = 1"));
+    assert_true(work < 100000000);
+    sim_destroy(s);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -241,6 +273,7 @@ int main(void)
         cmocka_unit_test(test_dense_cylinder),
         cmocka_unit_test(test_mu_extremes_deep),
         cmocka_unit_test(test_gamma20_deep),
+        cmocka_unit_test(test_stall_guard_rest_stack0),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
