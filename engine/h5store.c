@@ -1,6 +1,7 @@
 #include "h5store.h"
 
 #include <errno.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -22,6 +23,9 @@ typedef struct series {
     const void *data;   /* set per frame */
     size_t elsize, nel;
     int kind;           /* SER_* (what h5s_usage_get counts it as) */
+    int filtered;       /* values pass a filter: count HDF5's storage, not the data */
+    uint64_t bytes;     /* data bytes of the values written so far */
+    float *fbuf;        /* field_digits: a frame with NaN replaced by H5S_EMPTY */
     int32_t ival;       /* value of an int32 count series for the next frame */
 } series;
 
@@ -42,6 +46,7 @@ struct h5s {
     int64_t T;
     h5s_usage use;
     int compress;
+    int digits;         /* [output] field_digits */
 };
 
 static void h5_quiet(void) { H5Eset_auto2(H5E_DEFAULT, NULL, NULL); }
@@ -113,9 +118,11 @@ static hid_t make_group(hid_t file, const char *path)
 }
 
 /* An extendable dataset of per-frame shape dims[rank], chunked `chunk_t`
- * frames per chunk. */
+ * frames per chunk; digits >= 0 adds the scale-offset filter (float D-scale:
+ * values kept to 10^-digits) with H5S_EMPTY as fill value, compress > 0
+ * shuffle and deflate after it. */
 static hid_t make_ext(hid_t loc, const char *name, hid_t ftype, int rank, const hsize_t *dims,
-                      hsize_t chunk_t, int compress)
+                      hsize_t chunk_t, int compress, int digits)
 {
     hsize_t cur[MAX_RANK + 1] = {0}, max[MAX_RANK + 1], chunk[MAX_RANK + 1];
     max[0] = H5S_UNLIMITED;
@@ -126,6 +133,11 @@ static hid_t make_ext(hid_t loc, const char *name, hid_t ftype, int rank, const 
     hid_t sp = H5Screate_simple(rank + 1, cur, max);
     hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
     H5Pset_chunk(dcpl, rank + 1, chunk);
+    if (digits >= 0) {
+        const float empty = H5S_EMPTY;
+        H5Pset_fill_value(dcpl, H5T_NATIVE_FLOAT, &empty);
+        H5Pset_scaleoffset(dcpl, H5Z_SO_FLOAT_DSCALE, digits);
+    }
     if (compress > 0) {
         H5Pset_shuffle(dcpl);
         H5Pset_deflate(dcpl, (unsigned)compress);
@@ -139,7 +151,7 @@ static hid_t make_ext(hid_t loc, const char *name, hid_t ftype, int rank, const 
 /* Declare a series in group `gpath`. clock_of >= 0 links step/time to that
  * series' clock. Returns the id or -1. */
 static int add_series(h5s *h, const char *gpath, hid_t ftype, hid_t memtype, size_t elsize, int rank,
-                      const hsize_t *dims, int clock_of, int compress)
+                      const hsize_t *dims, int clock_of, int compress, int digits)
 {
     if (h->ns == MAX_SERIES)
         return -1;
@@ -163,12 +175,18 @@ static int add_series(h5s *h, const char *gpath, hid_t ftype, hid_t memtype, siz
      * cost more in chunk index than in data. */
     size_t fb = s->nel * elsize;
     hsize_t ct = fb >= 4096 ? 1 : 8192 / fb > 256 ? 256 : 8192 / fb;
-    s->value = make_ext(g, "value", ftype, rank, dims, ct, ct * fb >= 4096 ? compress : 0);
+    int zip = ct * fb >= 4096 ? compress : 0;
+    s->value = make_ext(g, "value", ftype, rank, dims, ct, zip, digits);
+    s->filtered = zip > 0 || digits >= 0;
+    if (digits >= 0 && !(s->fbuf = malloc(s->nel * sizeof *s->fbuf))) {
+        H5Gclose(g);
+        return -1;
+    }
     s->step = s->time = -1;
     int ok = s->value >= 0;
     if (ok && clock_of < 0) {
-        s->step = make_ext(g, "step", H5T_STD_I64LE, 0, NULL, 256, 0);
-        s->time = make_ext(g, "time", H5T_IEEE_F64LE, 0, NULL, 256, 0);
+        s->step = make_ext(g, "step", H5T_STD_I64LE, 0, NULL, 256, 0, -1);
+        s->time = make_ext(g, "time", H5T_IEEE_F64LE, 0, NULL, 256, 0, -1);
         ok = s->step >= 0 && s->time >= 0;
     } else if (ok) {
         /* H5MD: step and time may be hard links to another element's. */
@@ -320,6 +338,7 @@ h5s *h5s_create(const char *path, int force, const scene *sc, const h5s_geom *ge
     }
     snprintf(h->path, sizeof h->path, "%s", path);
     h->compress = sc->compress;
+    h->digits = sc->field_digits;
     h->pos_id = h->vel_id = h->ang_id = -1;
     /* The file is built under PATH.part and renamed once its header is on
      * disk: a run killed before that leaves no PATH at all, never a PATH that
@@ -353,7 +372,7 @@ h5s *h5s_create(const char *path, int force, const scene *sc, const h5s_geom *ge
         if (!(sc->store & ps[k].flag))
             continue;
         *ps[k].id = add_series(h, ps[k].g, H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, sizeof(float), 2, pd,
-                               clock, h->compress);
+                               clock, h->compress, -1);
         if (*ps[k].id < 0) {
             fail(err, errlen, path, ps[k].g);
             h5s_close(h, 0, NULL, 0);
@@ -371,7 +390,7 @@ h5s *h5s_create(const char *path, int force, const scene *sc, const h5s_geom *ge
     int oclock = -1;
     for (int k = 0; k < 5; k++) {
         *obs[k].id = add_series(h, obs[k].g, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, sizeof(double), 0,
-                                NULL, oclock, 0);
+                                NULL, oclock, 0, -1);
         if (*obs[k].id < 0) {
             fail(err, errlen, path, obs[k].g);
             h5s_close(h, 0, NULL, 0);
@@ -384,7 +403,7 @@ h5s *h5s_create(const char *path, int force, const scene *sc, const h5s_geom *ge
         char g[96];
         snprintf(g, sizeof g, "/observables/events/%s", sim_counter_names[k]);
         h->ev_id[k] = add_series(h, g, H5T_STD_I64LE, H5T_NATIVE_UINT64, sizeof(uint64_t), 0, NULL,
-                                 oclock, 0);
+                                 oclock, 0, -1);
         if (h->ev_id[k] < 0) {
             fail(err, errlen, path, g);
             h5s_close(h, 0, NULL, 0);
@@ -445,7 +464,7 @@ int h5s_add_field(h5s *h, const char *name, int rank, const size_t *dims, const 
         hd[k] = dims[k];
     /* Fields share the observables' clock (hard links to plate_position's). */
     int id = add_series(h, g, H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, sizeof(float), rank, hd, h->pz_id,
-                        h->compress);
+                        h->compress, h->digits);
     if (id < 0) {
         fail(err, errlen, h->path, g);
         return -1;
@@ -465,7 +484,7 @@ int h5s_add_count(h5s *h, const char *name, char *err, size_t errlen)
         return -1;
     }
     int id = add_series(h, g, H5T_STD_I32LE, H5T_NATIVE_INT32, sizeof(int32_t), 0, NULL, h->pz_id,
-                        0);
+                        0, -1);
     if (id < 0) {
         fail(err, errlen, h->path, g);
         return -1;
@@ -542,8 +561,16 @@ int h5s_write_frame(h5s *h, const sim_frame *fr, char *err, size_t errlen)
                 return fail(err, errlen, h->path, "a frame's clock");
             b += sizeof(int64_t) + sizeof(double);
         }
-        if (append(h, s->value, s->rank, s->dims, s->memtype, s->data))
+        const void *data = s->data;
+        if (s->fbuf) { /* the filter keeps H5S_EMPTY exactly, not NaN */
+            const float *v = s->data;
+            for (size_t i = 0; i < s->nel; i++)
+                s->fbuf[i] = isnan(v[i]) ? H5S_EMPTY : v[i];
+            data = s->fbuf;
+        }
+        if (append(h, s->value, s->rank, s->dims, s->memtype, data))
             return fail(err, errlen, h->path, "a frame");
+        s->bytes += s->nel * s->elsize;
         h->use.total += b;
         if (s->kind == SER_PARTICLES)
             h->use.particles += b;
@@ -561,8 +588,37 @@ int h5s_write_frame(h5s *h, const sim_frame *fr, char *err, size_t errlen)
 }
 
 int64_t h5s_frames(const h5s *h) { return h->T; }
-uint64_t h5s_bytes(const h5s *h) { return h->use.total; }
-void h5s_usage_get(const h5s *h, h5s_usage *u) { *u = h->use; }
+uint64_t h5s_bytes(const h5s *h)
+{
+    h5s_usage u;
+    h5s_usage_get(h, &u);
+    return u.total;
+}
+
+/* Filtered series count what HDF5 allocated for them (chunks as stored,
+ * after the filters) in place of their data bytes. */
+void h5s_usage_get(const h5s *h, h5s_usage *u)
+{
+    *u = h->use;
+    for (int k = 0; k < h->ns; k++) {
+        const series *s = &h->s[k];
+        if (!s->filtered || s->value < 0)
+            continue;
+        uint64_t stored = (uint64_t)H5Dget_storage_size(s->value);
+        uint64_t *part = s->kind == SER_PARTICLES ? &u->particles
+                         : s->kind == SER_FIELD   ? &u->fields
+                                                  : &u->other;
+        *part = *part - s->bytes + stored;
+        u->total = u->total - s->bytes + stored;
+    }
+}
+
+void h5s_empty_to_nan(float *v, size_t n)
+{
+    for (size_t i = 0; i < n; i++)
+        if (v[i] == H5S_EMPTY)
+            v[i] = NAN;
+}
 
 int h5s_close(h5s *h, int complete, char *err, size_t errlen)
 {
@@ -574,6 +630,7 @@ int h5s_close(h5s *h, int complete, char *err, size_t errlen)
             bad = 1;
     }
     for (int k = 0; k < h->ns; k++) {
+        free(h->s[k].fbuf);
         if (h->s[k].value >= 0)
             H5Dclose(h->s[k].value);
         if (h->s[k].step >= 0)

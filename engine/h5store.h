@@ -35,7 +35,12 @@ h5s *h5s_create(const char *path, int force, const scene *sc, const h5s_geom *g,
 /* Declare a float field series /observables/<name> (or a path relative to the
  * root when name starts with '/') of per-frame shape dims[rank]; cell and
  * origin (may be NULL) become attributes. Returns its id (>= 0) or -1. Call
- * before the first frame. */
+ * before the first frame. With the scene's [output] field_digits = D >= 0 the
+ * series is stored through HDF5's scale-offset filter (values rounded to
+ * 10^-D, packed into the fewest bits per chunk; readers get float32 back),
+ * and NaN (an empty cell) is stored as the dataset's fill value H5S_EMPTY:
+ * the filter keeps the fill value exactly but cannot carry NaN. Readers turn
+ * it back with h5s_empty_to_nan. */
 int h5s_add_field(h5s *h, const char *name, int rank, const size_t *dims, const double cell[2],
                   const double origin[2], char *err, size_t errlen);
 /* Declare an int32 scalar series /observables/<name> (or a root path), e.g.
@@ -52,10 +57,16 @@ int h5s_set_count(h5s *h, int id, int32_t value);
 /* Append one frame: particle series, plate, Gamma, phase, counters, fields. */
 int h5s_write_frame(h5s *h, const sim_frame *fr, char *err, size_t errlen);
 
+/* The stored value of an empty cell (NaN in memory) in fields written with
+ * field_digits >= 0; h5s_empty_to_nan maps it back after a read. */
+#define H5S_EMPTY (-1e30f)
+void h5s_empty_to_nan(float *v, size_t n);
+
 int64_t h5s_frames(const h5s *h);
 /* Bytes of data written so far: every value and every clock (step, time)
- * appended, as the data type stores them (before compression; HDF5's own
- * metadata, the header and /parameters are not counted). */
+ * appended, as the data type stores them; a filtered dataset (compress > 0,
+ * field_digits >= 0) counts the bytes HDF5 allocated for it instead (HDF5's
+ * own metadata, the header and /parameters are not counted). */
 uint64_t h5s_bytes(const h5s *h);
 
 /* The same bytes by kind: particle series (/particles/grains/position,

@@ -105,6 +105,8 @@ static const keydef KEYS[] = {
     {"output", "views", K_FLAGS, OFF(views), 0, 0, 0, "none", "top|height|side|momentum|spacetime|none",
      "views the run serves: their fields are stored (docs/FORMAT.md)"},
     {"output", "compress", K_INT, OFF(compress), 0, 9, 0, "0", NULL, "deflate level of datasets, 0 = none"},
+    {"output", "field_digits", K_INT, OFF(field_digits), -1, 6, 0, "2", NULL,
+     "decimal digits kept in stored fields and slab (HDF5 scale-offset filter: 2 = to 0.005 sigma); -1 = full float32"},
     {"output", "field_cell", K_REAL, OFF(field_cell), 0, 1e3, 1, "1", NULL, "bin size of stored fields (sigma)"},
     {"output", "slab_y", K_REAL, OFF(slab_y), -1e6, 1e6, 0, "0", NULL, "side view: slab centre in y"},
     {"output", "slab_width", K_REAL, OFF(slab_width), 0, 1e10, 1, "1e9", NULL,

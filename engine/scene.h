@@ -92,6 +92,7 @@ typedef struct scene {
     int store;                /* SCENE_STORE_* bits */
     int views;                /* SCENE_VIEW_* bits */
     int compress;             /* deflate level, 0 = none */
+    int field_digits;         /* decimal digits kept in stored fields (scale-offset), -1 = all */
     double field_cell;        /* bin size of stored fields (sigma) */
     double slab_y;            /* side view: centre of the slab in y */
     double slab_width;        /* side view: slab thickness in y */

@@ -1,6 +1,8 @@
 /* simfile: sim.h5 reader (see simfile.h and docs/FORMAT.md). */
 #include "simfile.h"
 
+#include "h5store.h"
+
 #include <hdf5.h>
 #include <math.h>
 #include <stdio.h>
@@ -494,6 +496,8 @@ static herr_t read_frame(fds *d, size_t t)
     herr_t rc = H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, NULL, count, NULL);
     if (rc >= 0)
         rc = H5Dread(d->id, H5T_NATIVE_FLOAT, ms, fs, H5P_DEFAULT, d->buf);
+    if (rc >= 0) /* empty cells of fields stored with [output] field_digits */
+        h5s_empty_to_nan(d->buf, (size_t)mcount);
     H5Sclose(ms);
     H5Sclose(fs);
     return rc;

@@ -30,9 +30,9 @@ endif
 fftw_dep = dependency('fftw3', required : false)
 if fs.exists('granstat.c') and is_variable('plot_dep') and fftw_dep.found()
   stat_lib = static_library('granstat_lib', 'stat_file.c', 'stat_spec.c', 'stat_phase.c',
-    dependencies : [hdf5_dep, fftw_dep, m_dep])
+    dependencies : [engine_dep, hdf5_dep, fftw_dep, m_dep])
   stat_dep = declare_dependency(link_with : stat_lib, include_directories : include_directories('.'),
-    dependencies : [hdf5_dep, fftw_dep, m_dep])
+    dependencies : [engine_dep, hdf5_dep, fftw_dep, m_dep])
   granstat_exe = executable('granstat', 'granstat.c',
     dependencies : [plot_dep, stat_dep], install : true)
 endif

@@ -1,6 +1,8 @@
 /* stat_file: read-only access to sim.h5 for granstat (see stat_file.h). */
 #include "stat_file.h"
 
+#include "h5store.h"
+
 #include <hdf5.h>
 #include <math.h>
 #include <stdarg.h>
@@ -370,6 +372,8 @@ int sfile_read_field(sfile *f, const char *name, int64_t frame, float *buf, char
     H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, NULL, cnt, NULL);
     hid_t ms = H5Screate_simple(3, cnt, NULL);
     herr_t r = H5Dread(d, H5T_NATIVE_FLOAT, ms, fs, H5P_DEFAULT, buf);
+    if (r >= 0) /* empty cells of fields stored with [output] field_digits */
+        h5s_empty_to_nan(buf, (size_t)nx * (size_t)ny);
     H5Sclose(ms);
     H5Sclose(fs);
     H5Dclose(d);

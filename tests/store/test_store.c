@@ -107,6 +107,8 @@ static int shape(hid_t f, const char *path, hsize_t dims[4])
     return r;
 }
 
+/* A whole dataset; float data as our readers see it (h5s_empty_to_nan: the
+ * fill value of fields stored with field_digits is an empty cell). */
 static void *read_all(hid_t f, const char *path, hid_t mtype, size_t elsize, size_t *count)
 {
     hid_t d = H5Dopen2(f, path, H5P_DEFAULT);
@@ -116,6 +118,8 @@ static void *read_all(hid_t f, const char *path, hid_t mtype, size_t elsize, siz
     void *buf = malloc(n * elsize);
     assert_non_null(buf);
     assert_true(H5Dread(d, mtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) >= 0);
+    if (mtype == H5T_NATIVE_FLOAT)
+        h5s_empty_to_nan(buf, n);
     H5Sclose(sp);
     H5Dclose(d);
     *count = n;
@@ -143,8 +147,12 @@ static herr_t add_bytes(hid_t obj, const char *name, const oinfo *info, void *us
     if (info->type != H5O_TYPE_DATASET)
         return 0;
     hid_t d = H5Oopen(obj, name, H5P_DEFAULT);
-    hid_t sp = H5Dget_space(d), t = H5Dget_type(d);
-    *(uint64_t *)user += (uint64_t)H5Sget_simple_extent_npoints(sp) * H5Tget_size(t);
+    hid_t sp = H5Dget_space(d), t = H5Dget_type(d), dcpl = H5Dget_create_plist(d);
+    if (H5Pget_nfilters(dcpl) > 0) /* scale-offset or deflate: what HDF5 stored */
+        *(uint64_t *)user += (uint64_t)H5Dget_storage_size(d);
+    else
+        *(uint64_t *)user += (uint64_t)H5Sget_simple_extent_npoints(sp) * H5Tget_size(t);
+    H5Pclose(dcpl);
     H5Tclose(t);
     H5Sclose(sp);
     H5Oclose(d);
@@ -152,7 +160,8 @@ static herr_t add_bytes(hid_t obj, const char *name, const oinfo *info, void *us
 }
 
 /* Bytes of data a file holds: every dataset once (hard links are one
- * object) times its element size; HDF5 metadata and attributes not counted. */
+ * object) times its element size, or for a filtered dataset the bytes HDF5
+ * stored; HDF5 metadata and attributes not counted. */
 static uint64_t data_bytes(const char *path)
 {
     hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
@@ -210,7 +219,8 @@ static void test_top_height_fields(void **st)
     for (size_t i = 0; i < ns; i++)
         if (isfinite(sh[i])) {
             finite++;
-            assert_true(mh[i] > 0.0f && sh[i] >= mh[i] + 0.5f - 1e-4f);
+            /* each stored to 10^-2 (field_digits = 2): both may be off by 0.005 */
+            assert_true(mh[i] > 0.0f && sh[i] >= mh[i] + 0.5f - 1e-4f - 1e-2f);
         }
     assert_true(finite > ns * 9 / 10); /* N = 6 layer: almost every 1-sigma column holds grains */
     free(sh);
@@ -256,8 +266,8 @@ static void test_side_slab(void **st)
         assert_true(cnt[t] > NGRAIN / 8 && (size_t)cnt[t] <= nslab);
         const float *fp = p + t * nslab * 3;
         for (size_t i = 0; i < nslab; i++) {
-            if (i < (size_t)cnt[t])
-                assert_true(fabsf(fp[3 * i + 1] - 2.0f) < 0.5f);
+            if (i < (size_t)cnt[t]) /* stored to 10^-2 (field_digits = 2): 0.005 of slack */
+                assert_true(fabsf(fp[3 * i + 1] - 2.0f) < 0.5f + 0.005f);
             else
                 assert_true(isnan(fp[3 * i]));
         }
@@ -399,6 +409,7 @@ static void test_h5store_api(void **st)
     static scene sc;
     scene_defaults(&sc);
     sc.store = 0;
+    sc.field_digits = -1; /* unfiltered: the byte counts are exact data bytes */
     h5s_geom g = {.n = 10, .edges = {4, 2, 0}, .boundary = {"periodic", "periodic", "none"},
                   .frequency = 0.5, .period = 2.0};
     char err[256];
@@ -445,6 +456,88 @@ static void test_h5store_api(void **st)
     assert_int_equal(data_bytes("store_api.h5"), u.total + 3 * sizeof(double));
 }
 
+/* [output] field_digits (default 2): fields pass HDF5's scale-offset filter.
+ * Asserted on a 32 x 32 field of 100 frames, values in [0, 16) with one
+ * empty (NaN) cell per frame:
+ *  - read back, every value is within 0.5e-2 of what was written (D-scale
+ *    rounds to 10^-2; 4e-6 of slack, two float32 ulps at 16);
+ *  - the empty cell reads as the fill value H5S_EMPTY, and h5s_empty_to_nan
+ *    makes it NaN again; no other cell becomes NaN;
+ *  - it is stored in under 0.45 of the raw 4 bytes a value: 1600 levels
+ *    need 11 bits (0.34), plus the filter's per-chunk parameters;
+ *  - the usage counts what HDF5 stored, and the file agrees;
+ *  - with field_digits = -1 the same data read back bit for bit, NaN too. */
+static void test_field_digits(void **st)
+{
+    (void)st;
+    enum { GX = 32, GY = 32, GT = 100 };
+    static float grid[GT][GY * GX], back[GT][GY * GX];
+    for (int t = 0; t < GT; t++)
+        for (int c = 0; c < GY * GX; c++)
+            grid[t][c] = (float)(8.0 + 7.9 * sin(0.37 * c + 0.11 * t) * cos(0.05 * c));
+    for (int t = 0; t < GT; t++)
+        grid[t][(7 * t) % (GY * GX)] = NAN;
+    for (int digits = 2; digits >= -1; digits -= 3) {
+        static scene sc;
+        scene_defaults(&sc);
+        sc.store = 0;
+        sc.field_digits = digits;
+        h5s_geom g = {.n = 10, .edges = {GX, GY, 0}, .boundary = {"periodic", "periodic", "none"},
+                      .frequency = 0.5, .period = 2.0};
+        char err[256];
+        h5s *h = h5s_create("store_digits.h5", 1, &sc, &g, err, sizeof err);
+        assert_non_null(h);
+        size_t dims[2] = {GY, GX};
+        double cell[2] = {1, 1}, org[2] = {0, 0};
+        int fid = h5s_add_field(h, "surface_height", 2, dims, cell, org, err, sizeof err);
+        assert_true(fid >= 0);
+        sim_frame fr = {.n = 10};
+        for (int t = 0; t < GT; t++) {
+            fr.index = t;
+            fr.time = t;
+            assert_int_equal(h5s_set_field(h, fid, grid[t]), 0);
+            assert_int_equal(h5s_write_frame(h, &fr, err, sizeof err), 0);
+        }
+        h5s_usage u;
+        h5s_usage_get(h, &u);
+        assert_int_equal(h5s_close(h, 1, err, sizeof err), 0);
+        hid_t f = H5Fopen("store_digits.h5", H5F_ACC_RDONLY, H5P_DEFAULT);
+        assert_true(f >= 0);
+        hid_t d = H5Dopen2(f, "/observables/surface_height/value", H5P_DEFAULT);
+        assert_true(H5Dread(d, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, back) >= 0);
+        uint64_t stored = (uint64_t)H5Dget_storage_size(d);
+        H5Dclose(d);
+        H5Fclose(f);
+        double maxerr = 0;
+        int empty = 0, nan_else = 0;
+        for (int t = 0; t < GT; t++)
+            for (int c = 0; c < GY * GX; c++) {
+                if (isnan(grid[t][c])) {
+                    empty += digits >= 0 ? back[t][c] == H5S_EMPTY : isnan(back[t][c]);
+                    continue;
+                }
+                nan_else += isnan(back[t][c]);
+                maxerr = fmax(maxerr, fabs(back[t][c] - grid[t][c]));
+            }
+        double raw = (double)GT * GY * GX * sizeof(float);
+        print_message("field_digits %d: max error %.3g, stored %.3f of raw\n", digits, maxerr,
+                      (double)stored / raw);
+        assert_int_equal(empty, GT);
+        assert_int_equal(nan_else, 0);
+        if (digits >= 0) {
+            assert_true(maxerr <= 0.5e-2 + 4e-6);
+            assert_true((double)stored < 0.45 * raw);
+            assert_int_equal(u.fields, stored);
+            h5s_empty_to_nan(back[0], (size_t)GT * GY * GX);
+            for (int t = 0; t < GT; t++)
+                assert_true(isnan(back[t][(7 * t) % (GY * GX)]));
+        } else {
+            assert_true(maxerr == 0.0);
+            assert_int_equal(u.fields, raw);
+        }
+    }
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 3) {
@@ -458,6 +551,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_unservable_view),    cmocka_unit_test(test_momentum_spacetime),
         cmocka_unit_test(test_bytes_saved),        cmocka_unit_test(test_insitu_movie),
         cmocka_unit_test(test_movie_bad_options),  cmocka_unit_test(test_h5store_api),
+        cmocka_unit_test(test_field_digits),
     };
     return cmocka_run_group_tests(tests, setup, NULL);
 }
