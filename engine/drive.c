@@ -117,6 +117,18 @@ double drive_v(const drive *d, double t)
     return d->still ? 0.0 : d->amp[cycle_of(d, t)] * d->omega * cos(d->omega * t);
 }
 
+void drive_zv(const drive *d, double t, double *z, double *v)
+{
+    if (d->still) {
+        *z = *v = 0.0;
+        return;
+    }
+    double A = d->amp[cycle_of(d, t)], w = d->omega * t;
+    /* sin and cos of one argument: GCC turns the pair into one sincos call */
+    *z = A * sin(w);
+    *v = A * d->omega * cos(w);
+}
+
 double drive_a(const drive *d, double t)
 {
     return d->still ? 0.0 : -d->amp[cycle_of(d, t)] * d->omega * d->omega * sin(d->omega * t);

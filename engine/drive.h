@@ -22,6 +22,9 @@ double drive_gamma(const drive *d, double t);
 double drive_amp(const drive *d, double t);
 double drive_z(const drive *d, double t);
 double drive_v(const drive *d, double t);
+/* Both at once (one sincos: the gap functions of the root search need f and
+ * f', and the trigonometry is most of their cost). */
+void drive_zv(const drive *d, double t, double *z, double *v);
 double drive_a(const drive *d, double t);
 /* Bound on |plate acceleration| over the whole run: g * Gamma_max. */
 double drive_amax(const drive *d);

@@ -132,8 +132,8 @@ static inline void pos_at(const sim *s, const grain *q, double t, double r[3], d
     v[0] = q->v[0];
     v[1] = q->v[1];
     if (q->state == ST_RIDE) {
-        r[2] = drive_z(s->dr, t) + q->r[2];
-        v[2] = drive_v(s->dr, t);
+        drive_zv(s->dr, t, &r[2], &v[2]);
+        r[2] += q->r[2];
     } else {
         r[2] = q->r[2] + q->v[2] * dt - 0.5 * s->g * dt * dt;
         v[2] = q->v[2] - s->g * dt;
@@ -163,8 +163,10 @@ static void make_free(sim *s, grain *q)
 {
     if (q->state != ST_RIDE)
         return;
-    q->r[2] += drive_z(s->dr, s->now);
-    q->v[2] = drive_v(s->dr, s->now);
+    double zp, vp;
+    drive_zv(s->dr, s->now, &zp, &vp);
+    q->r[2] += zp;
+    q->v[2] = vp;
     q->state = ST_FREE;
 }
 
@@ -189,8 +191,10 @@ static void gap_plate(void *c, double t, double *f, double *fp)
     const gapctx *x = c;
     double r[3], v[3];
     pos_at(x->s, x->a, t, r, v);
-    *f = r[2] - A_RAD - drive_z(x->s->dr, t);
-    *fp = v[2] - drive_v(x->s->dr, t);
+    double zp, vp;
+    drive_zv(x->s->dr, t, &zp, &vp);
+    *f = r[2] - A_RAD - zp;
+    *fp = v[2] - vp;
 }
 
 static void gap_pair(void *c, double t, double *f, double *fp)
@@ -211,7 +215,9 @@ static void gap_pair(void *c, double t, double *f, double *fp)
 static void gap_rider_z(void *c, double t, double *f, double *fp)
 {
     const gapctx *x = c;
-    double z = drive_z(x->s->dr, t) + x->a->r[2], v = drive_v(x->s->dr, t);
+    double z, v;
+    drive_zv(x->s->dr, t, &z, &v);
+    z += x->a->r[2];
     *f = x->dir > 0 ? x->zb - z : z - x->zb;
     *fp = x->dir > 0 ? -v : v;
 }
