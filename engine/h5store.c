@@ -226,11 +226,11 @@ static int write_parameters(h5s *h, const scene *sc, const h5s_geom *geo)
         if (g < 0)
             return 1;
         char val[SCENE_STR];
-        int kind = scene_get_text(sc, k.section, k.key, val, sizeof val);
-        if (kind == 0) {
+        scene_value_kind kind = scene_get_text(sc, k.section, k.key, val, sizeof val);
+        if (kind == SCENE_VALUE_REAL) {
             double d = strtod(val, NULL);
             bad |= attr_num(g, k.key, H5T_NATIVE_DOUBLE, &d, 1);
-        } else if (kind == 1) {
+        } else if (kind == SCENE_VALUE_INTEGER) {
             long long v = strtoll(val, NULL, 10);
             int64_t v64 = v;
             bad |= attr_num(g, k.key, H5T_NATIVE_INT64, &v64, 1);

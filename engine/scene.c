@@ -606,11 +606,12 @@ int scene_load(scene *s, const char *path, const char *const *sets, int nset,
     return scene_validate(s, where, err, errlen);
 }
 
-int scene_get_text(const scene *s, const char *section, const char *key, char *out, size_t outlen)
+scene_value_kind scene_get_text(const scene *s, const char *section, const char *key, char *out,
+                                size_t outlen)
 {
     const keydef *k = find_key(section, key);
     if (!k)
-        return -1;
+        return SCENE_VALUE_UNKNOWN;
     const char *base = (const char *)s;
     switch (k->kind) {
     case K_REAL:
@@ -657,5 +658,9 @@ int scene_get_text(const scene *s, const char *section, const char *key, char *o
         break;
     }
     }
-    return k->kind == K_REAL ? 0 : k->kind == K_STR || k->kind == K_CHOICE || k->kind == K_FLAGS ? 2 : 1;
+    if (k->kind == K_REAL)
+        return SCENE_VALUE_REAL;
+    if (k->kind == K_STR || k->kind == K_CHOICE || k->kind == K_FLAGS)
+        return SCENE_VALUE_TEXT;
+    return SCENE_VALUE_INTEGER;
 }

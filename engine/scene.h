@@ -131,8 +131,16 @@ typedef struct scene_key {
 } scene_key;
 int scene_key_count(void);
 void scene_key_get(int i, scene_key *out);
-/* Current value of a key as text (for /parameters). */
-int scene_get_text(const scene *s, const char *section, const char *key,
-                   char *out, size_t outlen);
+/* What a key's text stands for, so that /parameters stores it as a number
+ * of the right type or as a string. */
+typedef enum scene_value_kind {
+    SCENE_VALUE_UNKNOWN = -1, /* no such key */
+    SCENE_VALUE_REAL = 0,
+    SCENE_VALUE_INTEGER = 1,
+    SCENE_VALUE_TEXT = 2 /* strings, choices and flag lists */
+} scene_value_kind;
+/* Current value of a key as text (for /parameters), and its kind. */
+scene_value_kind scene_get_text(const scene *s, const char *section, const char *key,
+                                char *out, size_t outlen);
 
 #endif

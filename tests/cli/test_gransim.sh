@@ -166,13 +166,22 @@ settle_cycles = 0
 [output]
 frames_per_cycle = 64
 EOF
+# A kill before the header is on disk must leave no k.h5 at all (it is written
+# as k.h5.part and renamed); on a loaded machine the 0.4 s kill can land there.
+# That is correct, but at least two of the four kills must hit a live file.
+hit=0
 for delay in 0.4 0.9 1.4 2.1; do
-    rm -f k.h5
+    rm -f k.h5 k.h5.part
     "$GRANSIM" long.ini -o k.h5 --quiet &
     pid=$!
     sleep $delay
     kill -9 $pid
     wait $pid 2> /dev/null
+    if [ ! -e k.h5 ]; then
+        echo "killed after ${delay}s before the header: no k.h5 (as documented)"
+        continue
+    fi
+    hit=$((hit + 1))
     if h5dump -H k.h5 > dump.txt 2>&1 && h5dump -a /status k.h5 | grep -q '"running"'; then
         frames=$(h5dump -H -d /particles/grains/position/time k.h5 | sed -n 's/.*SIMPLE { ( \([0-9]*\) ).*/\1/p' | head -1)
         vals=$(h5dump -H -d /particles/grains/position/value k.h5 | sed -n 's/.*SIMPLE { ( \([0-9]*\), .*/\1/p' | head -1)
@@ -204,6 +213,7 @@ except OSError:
         bad "killed run after ${delay}s: file unreadable: $(head -3 dump.txt)"
     fi
 done
+if [ "$hit" -ge 2 ]; then ok; else bad "only $hit of 4 kills hit a live file (the header took > 1.4 s?)"; fi
 
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
