@@ -4,7 +4,10 @@
  * finds what it holds; reading a frame fills buffers allocated at open, so
  * memory does not grow with the number of frames. A run killed mid-frame
  * leaves datasets of different lengths: the frame count is the shortest.
- * Every message names the file and what is missing or wrong.
+ * Every message names the file and what is missing or wrong. Opening,
+ * validation and reading are engine/h5read's (granstat's reader too); this
+ * layer adds the renderer's side: a buffer per stored set, the field grid and
+ * strip, and which views the file can serve.
  *
  * Views are named by the FIELDS_VIEW_* bits of fields.h.
  */

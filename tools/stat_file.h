@@ -5,7 +5,9 @@
  * cumulative plate-collision count); particle frames and view fields are read
  * one frame at a time on demand. A file still being written ("running") is
  * read up to its last complete frame: the frame count is the smallest length
- * of the datasets granstat uses.
+ * of its per-frame datasets. Opening, validation and frame reads are
+ * engine/h5read's (the reader granrender uses too); this layer adds what
+ * granstat needs (period, depth, box, plate position) and its defaults.
  *
  *   sfile *f;
  *   if (sfile_open("sim.h5", &f, err, sizeof err)) ...
@@ -13,7 +15,8 @@
  *   sfile_read_positions(f, frame, xyz, err, sizeof err);
  *   sfile_close(f);
  *
- * Errors: 0, or -1 with one line naming the file and the dataset at fault.
+ * Errors: 0, or -1 with one line naming the file and the dataset at fault
+ * (h5read's messages: "no such file", "not an HDF5 file", NaN data, ...).
  */
 #ifndef GS_STAT_FILE_H
 #define GS_STAT_FILE_H

@@ -1,0 +1,629 @@
+/* h5read: sim.h5 reader (see h5read.h and docs/FORMAT.md). */
+#include "h5read.h"
+
+#include "h5store.h"
+
+#include <hdf5.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+/* One per-frame dataset value[T][...], or id -1 when absent. */
+typedef struct dset {
+    hid_t id;
+    hsize_t len; /* frames in the file */
+} dset;
+
+struct h5r {
+    char path[1024];
+    hid_t file;
+    dset set[H5R_NSETS];
+    h5r_shape shape[H5R_NSETS];
+    dset sc[H5R_NSCALARS];
+    dset slab_count;          /* int32[T] */
+    size_t slab_t, slab_n;    /* the last count read, for the slab's NaN check */
+    int slab_cached;
+    h5r_info info;
+};
+
+static const char *const set_path[H5R_NSETS] = {
+    "/particles/grains/position/value", "/particles/grains/velocity/value",
+    "/particles/grains/slab/position/value", "/particles/grains/slab/velocity/value",
+    "/observables/surface_height/value", "/observables/mean_height/value",
+    "/observables/momentum_h/value", "/observables/momentum_z/value",
+    "/observables/spacetime_px/value"};
+static const char *const set_name[H5R_NSETS] = {
+    "positions", "velocities", "slab", "slab velocities", "surface_height",
+    "mean_height", "momentum_h", "momentum_z", "spacetime_px"};
+/* H5R_TIME's path is found at open (time_path). */
+static const char *const scalar_path[H5R_NSCALARS] = {
+    "/observables/plate_position/value", "/observables/phase/value",
+    "/observables/cycle/value", "/observables/gamma/value",
+    "/observables/events/plate/value", NULL};
+
+/* ---- HDF5 helpers. The library prints its error stack by default; the
+ * reader reports its own messages, so printing is off during each call and
+ * the caller's setting is restored afterwards. */
+
+typedef struct quiet {
+    H5E_auto2_t fn;
+    void *data;
+} quiet;
+
+static quiet quiet_begin(void)
+{
+    quiet q = {NULL, NULL};
+    H5Eget_auto2(H5E_DEFAULT, &q.fn, &q.data);
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    return q;
+}
+
+static void quiet_end(quiet q) { H5Eset_auto2(H5E_DEFAULT, q.fn, q.data); }
+
+/* H5Lexists on every component, since it fails on a missing parent. */
+static int path_exists(hid_t loc, const char *path)
+{
+    char buf[512];
+    snprintf(buf, sizeof buf, "%s", path);
+    for (char *p = buf + 1;; p++) {
+        if (*p == '/' || *p == '\0') {
+            char c = *p;
+            *p = '\0';
+            if (H5Lexists(loc, buf, H5P_DEFAULT) <= 0)
+                return 0;
+            if (!c)
+                return 1;
+            *p = c;
+        }
+    }
+}
+
+/* Numeric attribute `name` of object `obj` (n values), `def` each when absent. */
+static void attr_doubles(hid_t loc, const char *obj, const char *name, double *v, int n,
+                         double def)
+{
+    for (int i = 0; i < n; i++)
+        v[i] = def;
+    if (!path_exists(loc, obj) || H5Aexists_by_name(loc, obj, name, H5P_DEFAULT) <= 0)
+        return;
+    hid_t a = H5Aopen_by_name(loc, obj, name, H5P_DEFAULT, H5P_DEFAULT);
+    hid_t t = a >= 0 ? H5Aget_type(a) : -1;
+    hid_t s = a >= 0 ? H5Aget_space(a) : -1;
+    H5T_class_t cl = t >= 0 ? H5Tget_class(t) : H5T_NO_CLASS;
+    hssize_t np = s >= 0 ? H5Sget_simple_extent_npoints(s) : 0;
+    if ((cl == H5T_FLOAT || cl == H5T_INTEGER) && np == n &&
+        H5Aread(a, H5T_NATIVE_DOUBLE, v) < 0)
+        for (int i = 0; i < n; i++)
+            v[i] = def;
+    if (s >= 0)
+        H5Sclose(s);
+    if (t >= 0)
+        H5Tclose(t);
+    if (a >= 0)
+        H5Aclose(a);
+}
+
+static double attr_double(hid_t loc, const char *obj, const char *name, double def)
+{
+    double v;
+    attr_doubles(loc, obj, name, &v, 1, def);
+    return v;
+}
+
+/* String attribute, fixed or variable length; "" when absent. */
+static void attr_string(hid_t loc, const char *obj, const char *name, char *out, size_t outlen)
+{
+    out[0] = '\0';
+    if (!path_exists(loc, obj) || H5Aexists_by_name(loc, obj, name, H5P_DEFAULT) <= 0)
+        return;
+    hid_t a = H5Aopen_by_name(loc, obj, name, H5P_DEFAULT, H5P_DEFAULT);
+    hid_t t = a >= 0 ? H5Aget_type(a) : -1;
+    if (t >= 0 && H5Tget_class(t) == H5T_STRING) {
+        hid_t mt = H5Tcopy(H5T_C_S1);
+        if (H5Tis_variable_str(t) > 0) {
+            char *s = NULL;
+            H5Tset_size(mt, H5T_VARIABLE);
+            if (H5Aread(a, mt, &s) >= 0 && s) {
+                snprintf(out, outlen, "%s", s);
+                H5free_memory(s);
+            }
+        } else {
+            size_t n = H5Tget_size(t);
+            char *s = calloc(n + 1, 1);
+            H5Tset_size(mt, n + 1);
+            if (s && H5Aread(a, mt, s) >= 0)
+                snprintf(out, outlen, "%s", s);
+            free(s);
+        }
+        H5Tclose(mt);
+    }
+    if (t >= 0)
+        H5Tclose(t);
+    if (a >= 0)
+        H5Aclose(a);
+}
+
+/* ---- opening */
+
+static int open_set(h5r *f, int k, char *err, size_t errlen)
+{
+    dset *d = &f->set[k];
+    h5r_shape *sh = &f->shape[k];
+    if (!path_exists(f->file, set_path[k]))
+        return 0;
+    d->id = H5Dopen2(f->file, set_path[k], H5P_DEFAULT);
+    hid_t sp = d->id >= 0 ? H5Dget_space(d->id) : -1;
+    int rank = sp >= 0 ? H5Sget_simple_extent_ndims(sp) : -1;
+    hsize_t dims[4] = {0, 0, 0, 0};
+    if (rank >= 2 && rank <= 4)
+        H5Sget_simple_extent_dims(sp, dims, NULL);
+    if (sp >= 0)
+        H5Sclose(sp);
+    if (d->id < 0 || rank < 2 || rank > 3) {
+        snprintf(err, errlen, "%s: %s is not a [T][...] array (rank %d)", f->path, set_path[k],
+                 rank);
+        return -1;
+    }
+    d->len = dims[0];
+    sh->rank = rank;
+    sh->rows = (size_t)dims[1];
+    sh->cols = rank == 3 ? (size_t)dims[2] : 1;
+    if ((k < H5R_FIELD0 && sh->cols != 3) || sh->rows * sh->cols == 0) {
+        snprintf(err, errlen, "%s: %s has frame shape %zu x %zu, expected [n][3]", f->path,
+                 set_path[k], sh->rows, sh->cols);
+        return -1;
+    }
+    /* the group of value: the path without "/value" */
+    char grp[256];
+    snprintf(grp, sizeof grp, "%.*s", (int)(strlen(set_path[k]) - 6), set_path[k]);
+    attr_doubles(f->file, grp, "cell", sh->cell, 2, NAN);
+    attr_doubles(f->file, grp, "origin", sh->origin, 2, NAN);
+    f->info.has |= H5R_HAS_SET(k);
+    return 0;
+}
+
+/* A 1-D per-frame dataset, or id -1 when absent or of another rank. */
+static dset open_1d(h5r *f, const char *path)
+{
+    dset d = {-1, 0};
+    if (!path || !path_exists(f->file, path))
+        return d;
+    d.id = H5Dopen2(f->file, path, H5P_DEFAULT);
+    hid_t sp = d.id >= 0 ? H5Dget_space(d.id) : -1;
+    if (sp >= 0 && H5Sget_simple_extent_ndims(sp) == 1)
+        H5Sget_simple_extent_dims(sp, &d.len, NULL);
+    else if (d.id >= 0) {
+        H5Dclose(d.id);
+        d.id = -1;
+    }
+    if (sp >= 0)
+        H5Sclose(sp);
+    return d;
+}
+
+/* The frame time comes from the first group that has one. */
+static const char *time_path(const h5r *f)
+{
+    static const char *const cand[] = {
+        "/particles/grains/position/time", "/observables/plate_position/time",
+        "/particles/grains/slab/position/time", "/observables/surface_height/time",
+        "/observables/mean_height/time", "/observables/momentum_h/time",
+        "/observables/spacetime_px/time"};
+    for (size_t k = 0; k < sizeof cand / sizeof cand[0]; k++)
+        if (path_exists(f->file, cand[k]))
+            return cand[k];
+    return NULL;
+}
+
+static void open_scalars(h5r *f)
+{
+    for (int k = 0; k < H5R_NSCALARS; k++) {
+        f->sc[k] = open_1d(f, k == H5R_TIME ? time_path(f) : scalar_path[k]);
+        if (f->sc[k].id >= 0)
+            f->info.has |= H5R_HAS_SCALAR(k);
+    }
+    f->slab_count = open_1d(f, "/particles/grains/slab/count/value");
+}
+
+/* /h5md must exist; a version attribute, when there, must be 1.x. */
+static int check_h5md(h5r *f, char *err, size_t errlen)
+{
+    if (!path_exists(f->file, "/h5md")) {
+        snprintf(err, errlen, "%s: not an H5MD file (no /h5md group with a version attribute)",
+                 f->path);
+        return -1;
+    }
+    if (H5Aexists_by_name(f->file, "/h5md", "version", H5P_DEFAULT) <= 0)
+        return 0;
+    int ver[2] = {0, 0};
+    hid_t a = H5Aopen_by_name(f->file, "/h5md", "version", H5P_DEFAULT, H5P_DEFAULT);
+    herr_t rc = a >= 0 ? H5Aread(a, H5T_NATIVE_INT, ver) : -1;
+    if (a >= 0)
+        H5Aclose(a);
+    if (rc < 0 || ver[0] != 1) {
+        snprintf(err, errlen, "%s: H5MD version %d.%d, this reader knows 1.x", f->path, ver[0],
+                 ver[1]);
+        return -1;
+    }
+    f->info.h5md_version[0] = ver[0];
+    f->info.h5md_version[1] = ver[1];
+    return 0;
+}
+
+/* Frame count = the shortest per-frame dataset (a killed run may have
+ * extended one dataset of its last, incomplete frame). The plate events
+ * are not a frame's data: they are read only when long enough. */
+static size_t count_frames(const h5r *f)
+{
+    hsize_t t = (hsize_t)-1;
+    for (int k = 0; k < H5R_NSETS; k++)
+        if (f->set[k].id >= 0 && f->set[k].len < t)
+            t = f->set[k].len;
+    for (int k = 0; k < H5R_NSCALARS; k++)
+        if (k != H5R_PLATE_EVENTS && f->sc[k].id >= 0 && f->sc[k].len < t)
+            t = f->sc[k].len;
+    if (f->slab_count.id >= 0 && f->slab_count.len < t)
+        t = f->slab_count.len;
+    return t == (hsize_t)-1 ? 0 : (size_t)t;
+}
+
+static void read_box(h5r *f)
+{
+    double *e = f->info.edges;
+    e[0] = e[1] = e[2] = NAN;
+    if (!path_exists(f->file, "/particles/grains/box/edges"))
+        return;
+    hid_t d = H5Dopen2(f->file, "/particles/grains/box/edges", H5P_DEFAULT);
+    hid_t s = d >= 0 ? H5Dget_space(d) : -1;
+    if (s < 0 || H5Sget_simple_extent_npoints(s) != 3 ||
+        H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, e) < 0)
+        e[0] = e[1] = e[2] = NAN;
+    if (s >= 0)
+        H5Sclose(s);
+    if (d >= 0)
+        H5Dclose(d);
+}
+
+/* Geometry and drive from /parameters, else the box. */
+static void read_params(h5r *f)
+{
+    h5r_info *in = &f->info;
+    hid_t h = f->file;
+    const double *edges = in->edges;
+    char geom[64];
+    attr_string(h, "/parameters/layer", "geometry", geom, sizeof geom);
+    in->cylinder = !strcmp(geom, "cylinder") ||
+                   (!geom[0] && edges[2] == 0.0 && edges[0] == edges[1]);
+    in->dimension = (int)attr_double(h, "/parameters/layer", "dimension",
+                                     attr_double(h, "/particles/grains/box", "dimension", 3));
+    if (in->dimension != 2 && in->dimension != 3)
+        in->dimension = 3;
+    double d = attr_double(h, "/parameters/layer", "diameter", NAN);
+    in->lx = in->cylinder && d > 0 ? d : attr_double(h, "/parameters/layer", "lx", edges[0]);
+    in->ly = in->cylinder && d > 0 ? d : attr_double(h, "/parameters/layer", "ly", edges[1]);
+    in->field_cell = attr_double(h, "/parameters/output", "field_cell", 1.0);
+    in->slab_y = attr_double(h, "/parameters/output", "slab_y", 0.0);
+    in->slab_width = attr_double(h, "/parameters/output", "slab_width", 1e9);
+    in->gamma = attr_double(h, "/parameters/drive", "gamma", NAN);
+    in->fstar = attr_double(h, "/parameters/drive", "fstar", NAN);
+    in->period = attr_double(h, "/parameters/drive", "period", NAN);
+    in->depth = attr_double(h, "/parameters/layer", "depth", NAN);
+    /* Grain count: the arrays' own length when the file has them (it is what
+     * is drawn), else particles_actual, the count gransim created. The
+     * `particles` attribute is the scene key, a count only in hardsphere
+     * scenes (elsewhere it holds its default, 4000), so it is the last resort
+     * there alone. */
+    double na = attr_double(h, "/parameters/layer", "particles_actual", NAN);
+    double np = !strcmp(geom, "hardsphere")
+                    ? attr_double(h, "/parameters/layer", "particles", NAN) : NAN;
+    in->particles = in->n > 0 ? in->n : na > 0 ? (size_t)na : np > 0 ? (size_t)np : 0;
+    char st[32];
+    attr_string(h, "/", "status", st, sizeof st);
+    in->complete = !strcmp(st, "complete");
+}
+
+/* The file itself: exists, is HDF5, opens. */
+static int open_file(h5r *f, char *err, size_t errlen)
+{
+    struct stat sb;
+    if (stat(f->path, &sb) != 0) {
+        snprintf(err, errlen, "%s: no such file", f->path);
+        return -1;
+    }
+#if H5_VERSION_GE(1, 12, 0)
+    htri_t is = H5Fis_accessible(f->path, H5P_DEFAULT);
+#else
+    htri_t is = H5Fis_hdf5(f->path);
+#endif
+    if (is <= 0) {
+        snprintf(err, errlen, "%s: not an HDF5 file", f->path);
+        return -1;
+    }
+    f->file = H5Fopen(f->path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (f->file < 0) {
+        /* HDF5 >= 1.10 also refuses a file locked by a writer: a run still going. */
+        snprintf(err, errlen, "%s: cannot open as HDF5 (truncated or damaged file, or still "
+                 "being written: HDF5_USE_FILE_LOCKING=FALSE reads a running one)", f->path);
+        return -1;
+    }
+    return 0;
+}
+
+static int open_all(h5r *f, char *err, size_t errlen)
+{
+    if (open_file(f, err, errlen) || check_h5md(f, err, errlen))
+        return -1;
+    for (int k = 0; k < H5R_NSETS; k++)
+        if (open_set(f, k, err, errlen))
+            return -1;
+    open_scalars(f);
+    f->info.n = f->set[H5R_POSITION].id >= 0 ? f->shape[H5R_POSITION].rows : 0;
+    f->info.nslab = f->set[H5R_SLAB_POSITION].id >= 0 ? f->shape[H5R_SLAB_POSITION].rows : 0;
+    read_box(f);
+    read_params(f);
+    f->info.frames = count_frames(f);
+    if (f->info.frames == 0) {
+        snprintf(err, errlen, "%s: holds no complete frame", f->path);
+        return -1;
+    }
+    return 0;
+}
+
+h5r *h5r_open(const char *path, char *err, size_t errlen)
+{
+    h5r *f = calloc(1, sizeof *f);
+    if (!f) {
+        snprintf(err, errlen, "%s: out of memory", path);
+        return NULL;
+    }
+    snprintf(f->path, sizeof f->path, "%s", path);
+    f->info.path = f->path;
+    f->file = f->slab_count.id = -1;
+    for (int k = 0; k < H5R_NSETS; k++)
+        f->set[k].id = -1;
+    for (int k = 0; k < H5R_NSCALARS; k++)
+        f->sc[k].id = -1;
+    quiet q = quiet_begin();
+    int rc = open_all(f, err, errlen);
+    quiet_end(q);
+    if (rc) {
+        h5r_close(f);
+        return NULL;
+    }
+    return f;
+}
+
+void h5r_close(h5r *f)
+{
+    if (!f)
+        return;
+    quiet q = quiet_begin();
+    for (int k = 0; k < H5R_NSETS; k++)
+        if (f->set[k].id >= 0)
+            H5Dclose(f->set[k].id);
+    for (int k = 0; k < H5R_NSCALARS; k++)
+        if (f->sc[k].id >= 0)
+            H5Dclose(f->sc[k].id);
+    if (f->slab_count.id >= 0)
+        H5Dclose(f->slab_count.id);
+    if (f->file >= 0)
+        H5Fclose(f->file);
+    quiet_end(q);
+    free(f);
+}
+
+const h5r_info *h5r_get_info(const h5r *f) { return &f->info; }
+
+const h5r_shape *h5r_get_shape(const h5r *f, int set)
+{
+    return set >= 0 && set < H5R_NSETS && f->set[set].id >= 0 ? &f->shape[set] : NULL;
+}
+
+const char *h5r_set_path(int set) { return set >= 0 && set < H5R_NSETS ? set_path[set] : "?"; }
+const char *h5r_set_name(int set) { return set >= 0 && set < H5R_NSETS ? set_name[set] : "?"; }
+
+int h5r_field_set(const char *name)
+{
+    for (int k = H5R_FIELD0; k < H5R_NSETS; k++)
+        if (!strcmp(name, set_name[k]))
+            return k;
+    return -1;
+}
+
+/* ---- reading */
+
+/* `count` elements from element t of a 1-D dataset, converted to `mtype`. */
+static herr_t read_elems(hid_t id, size_t t, size_t count, hid_t mtype, void *out)
+{
+    hid_t fs = H5Dget_space(id);
+    hsize_t start = t, cnt = count;
+    hid_t ms = H5Screate_simple(1, &cnt, NULL);
+    herr_t rc = H5Sselect_hyperslab(fs, H5S_SELECT_SET, &start, NULL, &cnt, NULL);
+    if (rc >= 0)
+        rc = H5Dread(id, mtype, ms, fs, H5P_DEFAULT, out);
+    H5Sclose(ms);
+    H5Sclose(fs);
+    return rc;
+}
+
+/* Frame t of a [T][rows][cols] float dataset into buf. */
+static herr_t read_values(hid_t id, const h5r_shape *sh, size_t t, float *buf)
+{
+    hid_t fs = H5Dget_space(id);
+    /* count has 3 entries; HDF5 reads only the dataset's rank of them */
+    hsize_t start[3] = {t, 0, 0}, count[3] = {1, sh->rows, sh->cols};
+    hsize_t mcount = (hsize_t)(sh->rows * sh->cols);
+    hid_t ms = H5Screate_simple(1, &mcount, NULL);
+    herr_t rc = H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, NULL, count, NULL);
+    if (rc >= 0)
+        rc = H5Dread(id, H5T_NATIVE_FLOAT, ms, fs, H5P_DEFAULT, buf);
+    if (rc >= 0) /* empty cells of fields stored with [output] field_digits */
+        h5s_empty_to_nan(buf, (size_t)mcount);
+    H5Sclose(ms);
+    H5Sclose(fs);
+    return rc;
+}
+
+static int slab_count(h5r *f, size_t t, size_t *count, char *err, size_t errlen)
+{
+    if (f->slab_cached && f->slab_t == t) {
+        *count = f->slab_n;
+        return 0;
+    }
+    int c = (int)f->info.nslab;
+    if (f->slab_count.id >= 0 && read_elems(f->slab_count.id, t, 1, H5T_NATIVE_INT, &c) < 0) {
+        snprintf(err, errlen, "%s: frame %zu: cannot read the slab count", f->path, t);
+        return -1;
+    }
+    if (c < 0 || (size_t)c > f->info.nslab) {
+        snprintf(err, errlen, "%s: frame %zu: slab count %d outside 0..%zu", f->path, t, c,
+                 f->info.nslab);
+        return -1;
+    }
+    f->slab_t = t;
+    f->slab_n = *count = (size_t)c;
+    f->slab_cached = 1;
+    return 0;
+}
+
+static int check_range(const h5r *f, size_t t, char *err, size_t errlen)
+{
+    if (t < f->info.frames)
+        return 0;
+    snprintf(err, errlen, "%s: frame %zu out of range (%zu frames)", f->path, t, f->info.frames);
+    return -1;
+}
+
+int h5r_slab_count(h5r *f, size_t t, size_t *count, char *err, size_t errlen)
+{
+    *count = 0;
+    if (check_range(f, t, err, errlen))
+        return -1;
+    quiet q = quiet_begin();
+    int rc = slab_count(f, t, count, err, errlen);
+    quiet_end(q);
+    return rc;
+}
+
+/* Particle arrays must be finite in their first `rows` rows (slab: the count). */
+static int check_finite(const h5r *f, size_t t, int set, const float *b, size_t rows,
+                        char *err, size_t errlen)
+{
+    for (size_t i = 0; i < 3 * rows; i++)
+        if (!isfinite(b[i])) {
+            snprintf(err, errlen, "%s: frame %zu: %s holds %s (grain %zu)", f->path, t,
+                     set_path[set], isnan(b[i]) ? "NaN" : "inf", i / 3);
+            return -1;
+        }
+    return 0;
+}
+
+static int read_frame(h5r *f, int set, size_t t, float *buf, char *err, size_t errlen)
+{
+    const h5r_shape *sh = &f->shape[set];
+    if (read_values(f->set[set].id, sh, t, buf) < 0) {
+        snprintf(err, errlen, "%s: frame %zu: cannot read %s (file truncated?)", f->path, t,
+                 set_path[set]);
+        return -1;
+    }
+    if (set >= H5R_FIELD0)
+        return 0;
+    size_t rows = sh->rows;
+    if ((set == H5R_SLAB_POSITION || set == H5R_SLAB_VELOCITY) &&
+        slab_count(f, t, &rows, err, errlen))
+        return -1;
+    return check_finite(f, t, set, buf, rows, err, errlen);
+}
+
+int h5r_read_frame(h5r *f, int set, size_t t, float *buf, char *err, size_t errlen)
+{
+    if (!h5r_get_shape(f, set)) {
+        snprintf(err, errlen, "%s: %s not stored", f->path, h5r_set_path(set));
+        return -1;
+    }
+    if (check_range(f, t, err, errlen))
+        return -1;
+    quiet q = quiet_begin();
+    int rc = read_frame(f, set, t, buf, err, errlen);
+    quiet_end(q);
+    return rc;
+}
+
+static const char *scalar_what(int k)
+{
+    return k == H5R_TIME ? "the frame time" : scalar_path[k];
+}
+
+/* Values [t, t + count) of stored scalar k, checked finite. */
+static int read_stored(h5r *f, int k, size_t t, size_t count, double *out, char *err,
+                       size_t errlen)
+{
+    const dset *d = &f->sc[k];
+    if (d->len < t + count || read_elems(d->id, t, count, H5T_NATIVE_DOUBLE, out) < 0) {
+        if (count == 1)
+            snprintf(err, errlen, "%s: frame %zu: cannot read %s (file truncated?)", f->path, t,
+                     scalar_what(k));
+        else
+            snprintf(err, errlen, "%s: cannot read %zu frames of %s (file truncated?)", f->path,
+                     count, scalar_what(k));
+        return -1;
+    }
+    for (size_t i = 0; i < count; i++)
+        if (!isfinite(out[i])) {
+            snprintf(err, errlen, "%s: frame %zu: %s is %g", f->path, t + i, scalar_what(k),
+                     out[i]);
+            return -1;
+        }
+    return 0;
+}
+
+/* A scalar not stored reads as NaN, but the cycle is time / period (H5MD
+ * files without /observables/cycle still say both). */
+static int read_scalars(h5r *f, int k, size_t t, size_t count, double *out, char *err,
+                        size_t errlen)
+{
+    if (f->sc[k].id >= 0)
+        return read_stored(f, k, t, count, out, err, errlen);
+    double P = f->info.period;
+    if (k == H5R_CYCLE && f->sc[H5R_TIME].id >= 0 && P > 0) {
+        if (read_stored(f, H5R_TIME, t, count, out, err, errlen))
+            return -1;
+        for (size_t i = 0; i < count; i++)
+            out[i] /= P;
+        return 0;
+    }
+    for (size_t i = 0; i < count; i++)
+        out[i] = NAN;
+    return 0;
+}
+
+static int check_scalar(const h5r *f, int k, char *err, size_t errlen)
+{
+    if (k >= 0 && k < H5R_NSCALARS)
+        return 0;
+    snprintf(err, errlen, "%s: no scalar series %d", f->path, k);
+    return -1;
+}
+
+int h5r_read_scalar(h5r *f, int k, size_t t, double *v, char *err, size_t errlen)
+{
+    *v = NAN;
+    if (check_scalar(f, k, err, errlen) || check_range(f, t, err, errlen))
+        return -1;
+    quiet q = quiet_begin();
+    int rc = read_scalars(f, k, t, 1, v, err, errlen);
+    quiet_end(q);
+    return rc;
+}
+
+int h5r_read_series(h5r *f, int k, double *out, char *err, size_t errlen)
+{
+    if (check_scalar(f, k, err, errlen))
+        return -1;
+    quiet q = quiet_begin();
+    int rc = read_scalars(f, k, 0, f->info.frames, out, err, errlen);
+    quiet_end(q);
+    return rc;
+}
