@@ -290,9 +290,13 @@ int fields_compute(fields *f, size_t n, const float *pos, const float *vel, doub
         snprintf(f->err, sizeof f->err, "fields: momentum and spacetime views need velocities");
         return -1;
     }
-    clear_acc(f);
-    accumulate(f, n, pos, vel);
-    finish_grids(f, plate_z);
+    /* the column grids and x bins serve every view but side: a side-only
+     * request skips their pass (a third of a 1e5-grain side frame's CPU) */
+    if (f->views & ~FIELDS_VIEW_SIDE) {
+        clear_acc(f);
+        accumulate(f, n, pos, vel);
+        finish_grids(f, plate_z);
+    }
     if (f->views & FIELDS_VIEW_SIDE)
         return fill_slab(f, n, pos, vel);
     return 0;

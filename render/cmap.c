@@ -54,20 +54,3 @@ int cmap_init(cmap *m, const char *name, double lo, double hi, char *err, size_t
     m->hi = hi;
     return 0;
 }
-
-double cmap_unit(const cmap *m, double v)
-{
-    if (isnan(v))
-        return v;
-    double t = (v - m->lo) / (m->hi - m->lo);
-    return t < 0.0 ? 0.0 : t > 1.0 ? 1.0 : t;
-}
-
-uint32_t cmap_rgb(const cmap *m, double v)
-{
-    double t = cmap_unit(m, v);
-    if (isnan(t))
-        return CMAP_NODATA;
-    /* t >= 0: adding a half and truncating rounds as lround, without the call */
-    return m->lut[(int)(t * (CMAP_N - 1) + 0.5)];
-}

@@ -25,9 +25,24 @@ typedef struct cmap {
  * Returns 0, or -1 with a message for an unknown name or an empty range. */
 int cmap_init(cmap *m, const char *name, double lo, double hi, char *err, size_t errlen);
 
-/* Position of v in the range, clamped to [0, 1]; NaN stays NaN. */
-double cmap_unit(const cmap *m, double v);
+/* Position of v in the range, clamped to [0, 1]; NaN stays NaN. Inline:
+ * the grid views call these once per pixel, a million times a frame. */
+static inline double cmap_unit(const cmap *m, double v)
+{
+    if (v != v) /* NaN */
+        return v;
+    double t = (v - m->lo) / (m->hi - m->lo);
+    return t < 0.0 ? 0.0 : t > 1.0 ? 1.0 : t;
+}
+
 /* Colour of v: clamped into the range, CMAP_NODATA for NaN. */
-uint32_t cmap_rgb(const cmap *m, double v);
+static inline uint32_t cmap_rgb(const cmap *m, double v)
+{
+    double t = cmap_unit(m, v);
+    if (t != t)
+        return CMAP_NODATA;
+    /* t >= 0: adding a half and truncating rounds as lround, without the call */
+    return m->lut[(int)(t * (CMAP_N - 1) + 0.5)];
+}
 
 #endif

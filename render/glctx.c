@@ -6,6 +6,7 @@
 #include <GL/gl.h>
 #include <GL/glext.h>
 #include <stdio.h>
+#include <string.h>
 #include <stdlib.h>
 
 struct glctx {
@@ -127,6 +128,15 @@ int glctx_resize(glctx *g, int w, int h, char *err, size_t errlen)
 }
 
 const char *glctx_renderer(const glctx *g) { return g->renderer; }
+
+int glctx_is_software(const glctx *g)
+{
+    static const char *const soft[] = {"llvmpipe", "softpipe", "swrast", "Software"};
+    for (size_t k = 0; k < sizeof soft / sizeof soft[0]; k++)
+        if (strstr(g->renderer, soft[k]))
+            return 1;
+    return 0;
+}
 
 int glctx_read(glctx *g, uint32_t *dst, ptrdiff_t dst_stride, char *err, size_t errlen)
 {

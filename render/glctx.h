@@ -27,6 +27,9 @@ int glctx_resize(glctx *g, int w, int h, char *err, size_t errlen);
 
 /* "llvmpipe (LLVM 15.0.6, 256 bits) 4.5 (Core Profile) Mesa 22.3.6". */
 const char *glctx_renderer(const glctx *g);
+/* 1 when the renderer is a software rasterizer (Mesa's llvmpipe, softpipe,
+ * swrast), where a CPU path can beat GL. */
+int glctx_is_software(const glctx *g);
 
 /* Copy the framebuffer into dst, top row first, as native-endian 0x00RRGGBB
  * words (cairo's RGB24); dst_stride in pixels. glReadPixels returns rows

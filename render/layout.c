@@ -142,7 +142,15 @@ static void photo_panel(const layout *l, overlay *o)
 int layout_draw(layout *l, const simfile_info *info, const simfile_frame *fr, size_t k,
                 char *err, size_t errlen)
 {
-    image_fill(l->im, 0, 0, image_width(l->im), image_height(l->im), FRAME_BG);
+    /* the frame's background only where no panel draws: header and footer
+     * bands, gaps between panels (each panel fills all of its own rectangle) */
+    int W = image_width(l->im), H = image_height(l->im);
+    image_fill(l->im, 0, 0, W, l->header, FRAME_BG);
+    image_fill(l->im, 0, l->header + l->ph, W, H - (l->header + l->ph), FRAME_BG);
+    for (int p = 0; p < l->npanel; p++) {
+        int x1 = p * (l->pw + GAP) + l->pw, x2 = p + 1 < l->npanel ? x1 + GAP : W;
+        image_fill(l->im, x1, l->header, x2 - x1, l->ph, FRAME_BG);
+    }
     for (int p = 0; p < l->nview; p++)
         if (view_draw(l->views[p], fr, k, l->im, p * (l->pw + GAP), l->header, l->pw, l->ph, err,
                       errlen))

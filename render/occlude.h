@@ -1,5 +1,8 @@
 /* occlude: CPU culling of spheres hidden behind nearer ones (side view).
  *
+ * Used by spheres.c only (the side view on a hardware GL renderer, see
+ * spheres.h); splat.c does its own, per-pixel version of this test.
+ *
  * A layer seen from the side has tens of grains behind each pixel, and the
  * impostor shader writes gl_FragDepth, which turns llvmpipe's early depth
  * test off: every hidden grain costs as much as a visible one. This drops,

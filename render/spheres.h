@@ -1,5 +1,11 @@
 /* spheres: grains drawn with GL as screen-aligned impostors.
  *
+ * The side view draws with this on a hardware GL renderer (or with
+ * granrender --raster gl). On a software one (llvmpipe) it splats its grains
+ * on the CPU instead (splat.h), which draws the same picture in 40-50% of
+ * the CPU time llvmpipe took (tests/bench/RESULTS-render.md); tests/render
+ * compares the two pixel by pixel.
+ *
  * Each sphere is one point sprite of the disc's diameter (a vertex per
  * grain), or, when that is larger than the GL's largest point, one
  * non-instanced quad (6 vertices, the sphere index is gl_VertexID / 6); the

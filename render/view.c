@@ -8,6 +8,7 @@
 
 #include "relief.h"
 #include "spheres.h"
+#include "splat.h"
 
 #define PANEL_BG 0x101418u   /* around the data rectangle */
 #define SIDE_BG 0x1c2a48u    /* behind the grains: neither black nor white */
@@ -26,8 +27,9 @@ struct view {
     unsigned char *outside; /* [ny][nx] cylinder mask, NULL for a box */
     relief *rel;            /* top */
     float *shade;           /* top: shaded grid */
-    glctx *gl;              /* side */
-    spheres *sph;
+    glctx *gl;              /* side, when drawn with GL */
+    spheres *sph_gl;        /* side: GL impostors (VIEW_RASTER_GL), else NULL */
+    splat *sph;             /* side: the CPU splatter, else NULL */
     float *vals;            /* side: |p_x| per grain */
     size_t nvals;
     float *sample;          /* [SAMPLE_MAX] percentile scratch */
@@ -205,12 +207,17 @@ static int setup(view *v, char *err, size_t errlen)
     if (v->kind == FIELDS_VIEW_SPACETIME && spacetime_alloc(v, err, errlen))
         return -1;
     if (v->kind == FIELDS_VIEW_SIDE) {
-        if (!v->gl) {
-            snprintf(err, errlen, "view side needs a GL context");
+        int gl = v->o.raster == VIEW_RASTER_GL ||
+                 (v->o.raster == VIEW_RASTER_AUTO && v->gl && !glctx_is_software(v->gl));
+        if (gl && !v->gl) {
+            snprintf(err, errlen, "view side: drawing with GL needs a GL context");
             return -1;
         }
-        v->sph = spheres_create(err, errlen);
-        if (!v->sph)
+        if (gl)
+            v->sph_gl = spheres_create(err, errlen);
+        else
+            v->sph = splat_create(err, errlen);
+        if (!v->sph_gl && !v->sph)
             return -1;
     }
     v->sample = malloc(SAMPLE_MAX * sizeof(float));
@@ -259,7 +266,8 @@ void view_destroy(view *v)
     free(v->outside);
     relief_destroy(v->rel);
     free(v->shade);
-    spheres_destroy(v->sph);
+    splat_destroy(v->sph);
+    spheres_destroy(v->sph_gl);
     free(v->vals);
     free(v->sample);
     free(v->hist);
@@ -357,7 +365,7 @@ static int scan_side(view *v, const simfile_frame *fr, char *err, size_t errlen)
         if (!isfinite(p[2]))
             continue;
         v->zmax = p[2] + 0.5 > v->zmax ? p[2] + 0.5 : v->zmax;
-        v->ymin = p[1] < v->ymin ? p[1] : v->ymin;
+        v->ymin = p[1] < v->ymin ? p[1] : v->ymin; /* the GL camera's depth range */
         v->ymax = p[1] > v->ymax ? p[1] : v->ymax;
     }
     double pz = isfinite(fr->plate_z) ? fr->plate_z : 0.0;
@@ -572,6 +580,9 @@ static void draw_grid(image *dst, const int r[4], const float *g, size_t nx, siz
     if (x1 <= x0)
         return;
     tap *cols = g ? malloc((size_t)(x1 - x0) * sizeof(tap)) : NULL;
+    int nan_cells = 0;
+    for (size_t c = 0; g && c < nx * ny && !nan_cells; c++)
+        nan_cells = isnan(g[c]);
     for (int x = x0; cols && x < x1; x++)
         cols[x - x0] = tap_at((x + 0.5 - r[0]) / r[2] * (double)nx, nx);
     for (int y = r[1]; y < r[1] + r[3]; y++) {
@@ -584,6 +595,19 @@ static void draw_grid(image *dst, const int r[4], const float *g, size_t nx, siz
             continue;
         }
         tap b = tap_at((r[1] + r[3] - (y + 0.5)) / r[3] * (double)ny, ny);
+        if (cols && !nan_cells) {
+            /* grid_sample without its four NaN tests a pixel, which no
+             * cell of this grid needs: the same arithmetic */
+            const float *r0 = g + b.c0 * (long)nx, *r1 = g + b.c1 * (long)nx;
+            double fv = b.f;
+            for (int x = x0; x < x1; x++) {
+                tap a = cols[x - x0];
+                double p = r0[a.c0], q = r0[a.c1], c = r1[a.c0], d = r1[a.c1], fu = a.f;
+                double val = (1 - fv) * ((1 - fu) * p + fu * q) + fv * ((1 - fu) * c + fu * d);
+                row[x] = cmap_rgb(m, val);
+            }
+            continue;
+        }
         for (int x = x0; x < x1; x++)
             row[x] = cols ? cmap_rgb(m, grid_sample(g, nx, cols[x - x0], b))
                           : cmap_rgb(m, grid_sample(g, nx, tap_at((x + 0.5 - r[0]) / r[2] *
@@ -604,6 +628,7 @@ static void draw_momentum(view *v, const simfile_frame *fr, image *dst, const in
 {
     int hw = momentum_half(r[2]);
     int a[4] = {r[0], r[1], hw, r[3]}, b[4] = {r[0] + r[2] - hw, r[1], hw, r[3]};
+    image_fill(dst, r[0] + hw, r[1], b[0] - (r[0] + hw), r[3], PANEL_BG); /* the gap */
     draw_grid(dst, a, field_of(v, fr, FIELDS_MOMENTUM_H), v->nx, v->ny, &v->map[0]);
     draw_grid(dst, b, field_of(v, fr, FIELDS_MOMENTUM_Z), v->nx, v->ny, &v->map[1]);
 }
@@ -652,14 +677,29 @@ static void draw_spacetime(view *v, const simfile_frame *fr, size_t k, image *ds
     spacetime_add(v, field_of(v, fr, FIELDS_SPACETIME_PX), k);
     uint32_t *px = image_pixels(dst);
     ptrdiff_t st = image_stride(dst);
+    /* a strip row covers several picture rows (and a bin several columns):
+     * the colours of a row are worked out once and the repeats copied */
+    uint32_t *prev = NULL;
+    size_t prev_row = (size_t)-1;
     for (int y = 0; y < r[3]; y++) {
         size_t row = (size_t)y * (size_t)v->hist_h / (size_t)r[3];
+        uint32_t *out = px + (r[1] + y) * st + r[0];
+        if (prev && row == prev_row) {
+            memcpy(out, prev, (size_t)r[2] * sizeof(uint32_t));
+            continue;
+        }
         const float *h = v->hist + row * v->nx;
+        size_t last = (size_t)-1;
+        uint32_t c = PANEL_BG;
         for (int x = 0; x < r[2]; x++) {
             size_t i = (size_t)((x + 0.5) / r[2] * v->nx);
-            uint32_t c = v->hist_n[row] ? cmap_rgb(&v->map[0], h[i]) : PANEL_BG;
-            px[(r[1] + y) * st + r[0] + x] = c;
+            if (i != last && v->hist_n[row])
+                c = cmap_rgb(&v->map[0], h[i]);
+            last = i;
+            out[x] = c;
         }
+        prev = out;
+        prev_row = row;
     }
 }
 
@@ -670,19 +710,26 @@ static int draw_side(view *v, const simfile_frame *fr, image *dst, const int r[4
     size_t n = slab_of(v, fr, &pos, &vel);
     if (vel && side_values(v, n, vel, err, errlen))
         return -1;
-    spheres_cam cam;
+    double pz = isfinite(fr->plate_z) ? fr->plate_z : 0.0;
+    uint32_t *px = image_pixels(dst) + r[1] * image_stride(dst) + r[0];
+    if (v->sph_gl) {
+        spheres_cam gc;
+        side_window(v, &gc.x0, &gc.x1);
+        side_zrange(v, &gc.z0, &gc.z1);
+        gc.y0 = (isfinite(v->ymin) ? v->ymin : 0.0) - 1.0;
+        gc.y1 = (isfinite(v->ymax) ? v->ymax : v->info.ly) + 1.0;
+        if (glctx_resize(v->gl, r[2], r[3], err, errlen) ||
+            spheres_draw(v->sph_gl, &gc, r[2], r[3], n, pos, vel ? v->vals : NULL, 0.5, &v->map[0],
+                         SIDE_BG, PLATE_RGB, pz - 1.0, pz, err, errlen))
+            return -1;
+        return glctx_read(v->gl, px, image_stride(dst), err, errlen);
+    }
+    splat_cam cam;
     side_window(v, &cam.x0, &cam.x1);
     side_zrange(v, &cam.z0, &cam.z1);
-    cam.y0 = (isfinite(v->ymin) ? v->ymin : 0.0) - 1.0;
-    cam.y1 = (isfinite(v->ymax) ? v->ymax : v->info.ly) + 1.0;
-    if (glctx_resize(v->gl, r[2], r[3], err, errlen))
-        return -1;
-    double pz = isfinite(fr->plate_z) ? fr->plate_z : 0.0;
-    if (spheres_draw(v->sph, &cam, r[2], r[3], n, pos, vel ? v->vals : NULL, 0.5, &v->map[0],
-                     SIDE_BG, PLATE_RGB, pz - 1.0, pz, err, errlen))
-        return -1;
-    uint32_t *px = image_pixels(dst) + r[1] * image_stride(dst) + r[0];
-    return glctx_read(v->gl, px, image_stride(dst), err, errlen);
+    return splat_draw(v->sph, &cam, px, image_stride(dst), r[2], r[3], n, pos,
+                      vel ? v->vals : NULL, 0.5, &v->map[0], SIDE_BG, PLATE_RGB, pz - 1.0, pz,
+                      err, errlen);
 }
 
 int view_draw(view *v, const simfile_frame *fr, size_t k, image *dst, int x, int y, int w,
@@ -691,12 +738,17 @@ int view_draw(view *v, const simfile_frame *fr, size_t k, image *dst, int x, int
     int r[4];
     if (prepare(v, fr, err, errlen))
         return -1;
-    image_fill(dst, x, y, w, h, PANEL_BG);
     fit(view_aspect(v), x, y, w, h, r);
     if (r[0] < 0 || r[1] < 0 || r[0] + r[2] > image_width(dst) || r[1] + r[3] > image_height(dst)) {
         snprintf(err, errlen, "view %s: panel outside the frame", view_name(v->kind));
         return -1;
     }
+    /* the panel around the data rectangle only: every view fills all of r
+     * (a million pixels less to write per 1024-px frame) */
+    image_fill(dst, x, y, w, r[1] - y, PANEL_BG);
+    image_fill(dst, x, r[1] + r[3], w, y + h - (r[1] + r[3]), PANEL_BG);
+    image_fill(dst, x, r[1], r[0] - x, r[3], PANEL_BG);
+    image_fill(dst, r[0] + r[2], r[1], x + w - (r[0] + r[2]), r[3], PANEL_BG);
     v->pps = pixels_per_sigma(v, r[2]);
     switch (v->kind) {
     case FIELDS_VIEW_TOP: draw_top(v, fr, dst, r); return 0;

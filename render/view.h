@@ -11,7 +11,8 @@
  *
  *   top       reflectance of the surface height, ring of K lights (relief.h)
  *   height    mean height <z> - z_p, black low, white high (paper Fig. 4)
- *   side      the slab from the side (GL impostors), grey by |p_x| (Figs. 3, 10)
+ *   side      the slab from the side (spheres splatted on the CPU, splat.h), grey by |p_x|
+ *             (Figs. 3, 10)
  *   momentum  <|p_h|>(x, y) beside <p_z>(x, y) (Fig. 9)
  *   spacetime <p_x>(x, t), x across, time down, built up frame by frame (Fig. 11)
  */
@@ -36,7 +37,15 @@ typedef struct view_opts {
     size_t frames;       /* spacetime: frames of the time axis (k = 0 .. frames-1) */
     double x0, x1;       /* side: x window, NaN = the whole box */
     double z0, z1;       /* side: z range shown, NaN = from the scan (in-situ has none) */
+    int raster;          /* side: VIEW_RASTER_* (default AUTO) */
 } view_opts;
+
+/* How the side view draws its grains. Both give the same picture (to one
+ * grey level on disc rims, tests/render): GL sphere impostors with exact
+ * depth (spheres.h), or the CPU splatter (splat.h), which on a software GL
+ * (llvmpipe: gl_FragDepth turns its early depth test off) is 2-3x faster.
+ * AUTO takes GL on a hardware renderer and the CPU on a software one. */
+enum { VIEW_RASTER_AUTO = 0, VIEW_RASTER_GL, VIEW_RASTER_CPU };
 
 /* Defaults for every field of view_opts. */
 void view_opts_default(view_opts *o);
@@ -44,7 +53,9 @@ void view_opts_default(view_opts *o);
 typedef struct view view;
 
 /* kind: one FIELDS_VIEW_* bit. src: the data bits to read (from
- * simfile_view_needs). gl: needed by the side view only (may be NULL otherwise). */
+ * simfile_view_needs). gl: the context of a side view (only a side view
+ * draws with GL, see VIEW_RASTER_*); may be NULL for the others, and for a
+ * side view with raster = VIEW_RASTER_CPU. */
 view *view_create(int kind, const simfile_info *info, int src, const view_opts *o, glctx *gl,
                   char *err, size_t errlen);
 void view_destroy(view *v);

@@ -71,6 +71,8 @@ static const char usage[] =
     "  --elevation DEG       top view: LED elevation (20)\n"
     "  --azimuth DEG         top view: azimuth of the first LED (0 = +x)\n"
     "  --window X0:X1        side view: x range shown\n"
+    "  --raster R            side view: auto (default: GL on a hardware renderer,\n"
+    "                        the CPU on a software one such as llvmpipe), gl, cpu\n"
     "  --quiet               no progress bar\n"
     "  --help                this text\n";
 
@@ -130,7 +132,8 @@ static int parse_views(args *a, const char *list)
 
 enum {
     O_VIEW = 256, O_LAYOUT, O_SIZE, O_FPS, O_CRF, O_RANGE, O_PNG, O_STILL, O_STROBE, O_EVERY,
-    O_PHOTO, O_PSCALE, O_LIGHTS, O_ELEV, O_AZIM, O_QUIET, O_CMAP, O_WINDOW, O_PRESET, O_HELP
+    O_PHOTO, O_PSCALE, O_LIGHTS, O_ELEV, O_AZIM, O_QUIET, O_CMAP, O_WINDOW, O_PRESET, O_HELP,
+    O_RASTER
 };
 
 static const struct option longopts[] = {
@@ -144,7 +147,8 @@ static const struct option longopts[] = {
     {"elevation", required_argument, 0, O_ELEV}, {"azimuth", required_argument, 0, O_AZIM},
     {"cmap", required_argument, 0, O_CMAP}, {"window", required_argument, 0, O_WINDOW},
     {"preset", required_argument, 0, O_PRESET}, {"quiet", no_argument, 0, O_QUIET},
-    {"help", no_argument, 0, O_HELP}, {0, 0, 0, 0}};
+    {"help", no_argument, 0, O_HELP}, {"raster", required_argument, 0, O_RASTER},
+    {0, 0, 0, 0}};
 
 /* One option; returns 0, 2 (bad) or -1 (--help). */
 static int take_option(args *a, int c, const char *v)
@@ -194,6 +198,16 @@ static int take_option(args *a, int c, const char *v)
         a->cmap = v;
         return cmap_init(&probe, v, 0.0, 1.0, e, sizeof e)
                    ? bad("unknown --cmap '%s' (grey, coolwarm, heat)", v) : 0;
+    }
+    case O_RASTER: {
+        static const char *const names[] = {"auto", "gl", "cpu"};
+        static const int kinds[] = {VIEW_RASTER_AUTO, VIEW_RASTER_GL, VIEW_RASTER_CPU};
+        for (int k = 0; k < 3; k++)
+            if (!strcmp(v, names[k])) {
+                a->vo.raster = kinds[k];
+                return 0;
+            }
+        return bad("unknown --raster '%s' (auto, gl, cpu)", v);
     }
     case O_WINDOW:
         return parse_pair(v, ':', &a->win0, &a->win1) || !(a->win1 > a->win0)
@@ -395,7 +409,7 @@ static int make_views(job *j, char *err, size_t errlen)
         int src = simfile_view_needs(j->sf, a->views[k], err, errlen);
         if (!src)
             return 2;
-        if (a->views[k] == FIELDS_VIEW_SIDE && !j->gl) {
+        if (a->views[k] == FIELDS_VIEW_SIDE && a->vo.raster != VIEW_RASTER_CPU && !j->gl) {
             j->gl = glctx_create(64, 64, err, errlen);
             if (!j->gl)
                 return 1;

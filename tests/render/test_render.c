@@ -22,6 +22,8 @@
 #include "pngio.h"
 #include "relief.h"
 #include "simfile.h"
+#include "spheres.h"
+#include "splat.h"
 #include "view.h"
 
 #define PI 3.14159265358979323846
@@ -188,6 +190,62 @@ static void test_side_window_and_hidden(void **st)
     assert_int_not_equal(px_at(im, 399, yc), bg);    /* D's inner sliver */
     assert_true(IMAGE_R(px_at(im, 399, yc)) > 200);
     image_destroy(im);
+}
+
+/* The side view's CPU splats (splat.c) draw the picture the GL impostors
+ * (spheres.c) drew: the same discs, depth order, rim and colours, on a
+ * random heap of overlapping grains (so intersections are exercised). Rim
+ * pixels may differ by one level (float rounding of the mix), a few pixels
+ * on disc edges and intersection curves by more (pixel-centre rounding). */
+static void test_splat_matches_gl(void **st)
+{
+    glctx *gl = *st;
+    enum { N = 400, W = 400, H = 120 };
+    float pos[3 * N], val[N];
+    unsigned seed = 12345;
+    for (int i = 0; i < N; i++) {
+        for (int d = 0; d < 3; d++) {
+            seed = seed * 1103515245u + 12345u;
+            double u = ((seed >> 8) & 0xffffff) / 16777216.0;
+            pos[3 * i + d] = (float)(d == 0 ? -1 + 42 * u : d == 1 ? 4 * u : 9 * u);
+        }
+        val[i] = (float)(i % 17) / 16.0f;
+    }
+    cmap m;
+    assert_int_equal(cmap_init(&m, "grey", 0, 1, err, sizeof err), 0);
+    image *a = image_create(W, H, err, sizeof err), *b = image_create(W, H, err, sizeof err);
+    spheres *sp = spheres_create(err, sizeof err);
+    splat *sl = splat_create(err, sizeof err);
+    assert_non_null(sp);
+    assert_non_null(sl);
+    spheres_cam gc = {.x0 = 0, .x1 = 40, .z0 = -1.5, .z1 = 10.5, .y0 = -1, .y1 = 5};
+    splat_cam sc = {.x0 = 0, .x1 = 40, .z0 = -1.5, .z1 = 10.5};
+    assert_int_equal(glctx_resize(gl, W, H, err, sizeof err), 0);
+    assert_int_equal(spheres_draw(sp, &gc, W, H, N, pos, val, 0.5, &m, 0x1c2a48, 0xa8a8a8, -1, 0,
+                                  err, sizeof err), 0);
+    assert_int_equal(glctx_read(gl, image_pixels(a), image_stride(a), err, sizeof err), 0);
+    assert_int_equal(splat_draw(sl, &sc, image_pixels(b), image_stride(b), W, H, N, pos, val, 0.5,
+                                &m, 0x1c2a48, 0xa8a8a8, -1, 0, err, sizeof err), 0);
+    int off1 = 0, off = 0;
+    for (int y = 0; y < H; y++)
+        for (int x = 0; x < W; x++) {
+            uint32_t p = px_at(a, x, y), q = px_at(b, x, y);
+            int dr = abs((int)IMAGE_R(p) - (int)IMAGE_R(q));
+            int dg = abs((int)IMAGE_G(p) - (int)IMAGE_G(q));
+            int db = abs((int)IMAGE_B(p) - (int)IMAGE_B(q));
+            int d = dr > dg ? (dr > db ? dr : db) : (dg > db ? dg : db);
+            off1 += d == 1;
+            off += d > 1;
+        }
+    pngio_write("t_splat_gl.png", a, err, sizeof err);
+    pngio_write("t_splat_cpu.png", b, err, sizeof err);
+    print_message("splat vs GL: %d pixels 1 level off, %d more, of %d\n", off1, off, W * H);
+    assert_true(off1 < W * H / 50);
+    assert_true(off < W * H / 1000);
+    spheres_destroy(sp);
+    splat_destroy(sl);
+    image_destroy(a);
+    image_destroy(b);
 }
 
 static void fill_ridges(float *g, int nx, int ny, double amp, double lambda)
@@ -482,6 +540,7 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_side_colour, gl_setup, gl_teardown),
         cmocka_unit_test_setup_teardown(test_side_window_and_hidden, gl_setup, gl_teardown),
         cmocka_unit_test_setup_teardown(test_side_stored_slab, gl_setup, gl_teardown),
+        cmocka_unit_test_setup_teardown(test_splat_matches_gl, gl_setup, gl_teardown),
         cmocka_unit_test(test_spacetime_stored),
         cmocka_unit_test(test_momentum_stored),
         cmocka_unit_test(test_reflectance_slopes),

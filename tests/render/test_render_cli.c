@@ -140,6 +140,7 @@ static void test_bad_arguments(void **st)
     expect_fail("c_fields.h5 -o x.mp4 --cmap rainbow", 2, "rainbow");
     expect_fail("c_fields.h5 -o x.mp4 --lights 0", 2, "--lights");
     expect_fail("c_fields.h5 -o x.png", 2, "--still");
+    expect_fail("c_grains.h5 -o x.mp4 --view side --raster vulkan", 2, "vulkan");
     assert_int_equal(run("--help"), 0);
 }
 
@@ -296,6 +297,50 @@ static void test_png_still_strobe(void **st)
     expect_fail("c_fields.h5 -o x.mp4 --strobe 1.5", 2, "--strobe");
 }
 
+/* --raster gl and --raster cpu draw the same side view: the GL impostors and
+ * the CPU splatter agree to one grey level per channel on all but disc rims
+ * (tests/render/test_render.c compares the two modules pixel by pixel);
+ * here, through granrender: >= 99% of pixels within 1 level, none beyond 1
+ * on more than 0.1% (sub-pixel rounding at disc edges). auto is cpu on
+ * llvmpipe and gl on hardware; both are one of the two. */
+static void test_raster_gl_cpu(void **st)
+{
+    (void)st;
+    const char *r[3] = {"gl", "cpu", "auto"};
+    image *im[3];
+    char args[256], err[256];
+    for (int k = 0; k < 3; k++) {
+        snprintf(args, sizeof args, "c_grains.h5 --view side --still 1 --size 640x240 "
+                 "--raster %s -o c_raster_%s.png", r[k], r[k]);
+        int rc = run(args);
+        if (rc)
+            fail_msg("--raster %s: exit %d: %s", r[k], rc, out);
+        snprintf(args, sizeof args, "c_raster_%s.png", r[k]);
+        im[k] = pngio_read(args, err, sizeof err);
+        if (!im[k])
+            fail_msg("%s", err);
+    }
+    size_t n = (size_t)image_width(im[0]) * (size_t)image_height(im[0]), near = 0, far = 0;
+    const uint32_t *a = image_pixels(im[0]), *b = image_pixels(im[1]);
+    for (size_t i = 0; i < n; i++) {
+        int dmax = 0;
+        for (int c = 0; c < 24; c += 8) {
+            int d = abs((int)((a[i] >> c) & 255) - (int)((b[i] >> c) & 255));
+            dmax = d > dmax ? d : dmax;
+        }
+        near += dmax <= 1;
+        far += dmax > 1;
+    }
+    print_message("--raster gl vs cpu: %zu of %zu pixels within 1 level, %zu beyond\n", near, n,
+                  far);
+    assert_true(near >= n * 99 / 100);
+    assert_true(far <= n / 1000);
+    const uint32_t *c = image_pixels(im[2]);
+    assert_true(!memcmp(c, a, n * 4) || !memcmp(c, b, n * 4));
+    for (int k = 0; k < 3; k++)
+        image_destroy(im[k]);
+}
+
 /* A photograph beside the frame at the same scale; the momentum and
  * spacetime views from particle data. */
 static void test_photo_and_other_views(void **st)
@@ -331,6 +376,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_movie),
         cmocka_unit_test(test_browser_plays),
         cmocka_unit_test(test_png_still_strobe),
+        cmocka_unit_test(test_raster_gl_cpu),
         cmocka_unit_test(test_photo_and_other_views),
     };
     return cmocka_run_group_tests(tests, setup, NULL);
