@@ -178,10 +178,14 @@ static void clear_acc(fields *f)
 
 static int finite3(const float *p) { return isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]); }
 
-/* One pass over the grains: column sums and maxima, x-bin sums. */
+/* One pass over the grains: column sums and maxima, x-bin sums. The
+ * velocity sums (a sqrt per grain) only when a momentum or spacetime field
+ * is asked for: the top and height views need the positions alone. */
 static void accumulate(fields *f, size_t n, const float *pos, const float *vel)
 {
     int is3 = f->g.dimension == 3;
+    int sums_v = f->out[FIELDS_MOMENTUM_H] || f->out[FIELDS_MOMENTUM_Z] ||
+                 f->out[FIELDS_SPACETIME_PX];
     for (size_t k = 0; k < n; k++) {
         const float *p = pos + 3 * k, *v = vel ? vel + 3 * k : NULL;
         if (!finite3(p) || (v && !finite3(v)))
@@ -193,7 +197,7 @@ static void accumulate(fields *f, size_t n, const float *pos, const float *vel)
         f->sumz[c] += p[2];
         if (p[2] + GRAIN_RADIUS > f->maxz[c])
             f->maxz[c] = p[2] + GRAIN_RADIUS;
-        if (v) {
+        if (v && sums_v) {
             f->sumph[c] += sqrt((double)v[0] * v[0] + (double)v[1] * v[1]);
             f->sumpz[c] += v[2];
             f->xcnt[i] += 1.0;
