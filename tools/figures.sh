@@ -166,9 +166,13 @@ fig10() {
 fig11() {
     f=fig11$1
     sim $f || return
-    c=$(last_cycle "$out/$f.h5")
-    render $f --view spacetime --still "$c" -o "$out/$f.png"
-    render $f --view spacetime -o "$out/$f.mp4"
+    # Strobed at one phase every 2 cycles (f/2 repeats every 2 drive cycles, as
+    # the paper's plot): without it the rows alias the in-cycle oscillation of
+    # p_x. The picture is the movie's last frame (the whole run's strip).
+    rm -rf "$out/${f}_frames"
+    render $f --view spacetime --strobe 0.25 --every 2 -o "$out/$f.mp4" --png "$out/${f}_frames" &&
+        last=$(ls "$out/${f}_frames" | tail -1) && cp "$out/${f}_frames/$last" "$out/$f.png"
+    rm -rf "$out/${f}_frames"
     [ "$1" = a ] && summary $f phase -o "$out/${f}_phase.csv" --plot "$out/${f}_kinks.png"
 }
 
