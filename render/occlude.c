@@ -1,5 +1,6 @@
 /* occlude: CPU culling of hidden spheres (the test is in occlude.h). */
 #include "occlude.h"
+#include "grow.h"
 
 #include <math.h>
 #include <stdint.h>
@@ -41,18 +42,6 @@ void occlude_destroy(occlude *o)
     free(o->keep);
     free(o->dx2);
     free(o);
-}
-
-static int grow(void **p, size_t *cap, size_t n, size_t size)
-{
-    if (n <= *cap)
-        return 0;
-    void *q = realloc(*p, n * size);
-    if (!q)
-        return -1;
-    *p = q;
-    *cap = n;
-    return 0;
 }
 
 /* Order of the spheres by y, nearest first, in bins of half a radius:

@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "image.h"
+#include "grow.h"
 
 #define T 8 /* tile edge, pixels */
 
@@ -45,18 +46,6 @@ void splat_destroy(splat *s)
     free(s->tmax);
     free(s->stale);
     free(s);
-}
-
-static int grow(void **p, size_t *cap, size_t n, size_t size)
-{
-    if (n <= *cap)
-        return 0;
-    void *q = realloc(*p, n * size);
-    if (!q)
-        return -1;
-    *p = q;
-    *cap = n;
-    return 0;
 }
 
 /* Finite grains whose disc (rpx pixels) reaches the panel, into pixel
