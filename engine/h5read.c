@@ -266,6 +266,13 @@ static size_t count_frames(const h5r *f)
             t = f->sc[k].len;
     if (f->slab_count.id >= 0 && f->slab_count.len < t)
         t = f->slab_count.len;
+    /* gransim commits each frame in /frames_complete after its flush; a run
+     * killed inside a flush may show one more row in some datasets than in
+     * others, and only the committed ones are whole. Files without the
+     * attribute (older gransim, other writers) count by their datasets. */
+    double done = attr_double(f->file, "/", "frames_complete", -1.0);
+    if (done >= 0.0 && (hsize_t)done < t)
+        t = (hsize_t)done;
     return t == (hsize_t)-1 ? 0 : (size_t)t;
 }
 

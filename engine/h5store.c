@@ -44,6 +44,7 @@ struct h5s {
     int ev_id[SIM_NCOUNTERS];
     int nfield_first;   /* series ids from here on are fields */
     int64_t T;
+    hid_t done;         /* root attribute frames_complete, the commit record */
     h5s_usage use;
     int compress;
     int digits;         /* [output] field_digits */
@@ -175,7 +176,15 @@ static int add_series(h5s *h, const char *gpath, hid_t ftype, hid_t memtype, siz
      * cost more in chunk index than in data. */
     size_t fb = s->nel * elsize;
     hsize_t ct = fb >= 4096 ? 1 : 8192 / fb > 256 ? 256 : 8192 / fb;
-    int zip = ct * fb >= 4096 ? compress : 0;
+    /* Filters only on one-frame chunks. A filtered chunk that is rewritten
+     * changes size, so HDF5 moves it and may reuse its old space within the
+     * same flush; a run killed in that flush would leave the on-disk index
+     * of earlier, committed frames pointing at overwritten bytes. An
+     * unfiltered shared chunk is rewritten in place with the same bytes for
+     * its earlier frames, and a one-frame chunk is written once. */
+    if (digits >= 0)
+        ct = 1; /* fields: the filter's 2.4x is worth a chunk index entry per frame */
+    int zip = ct == 1 ? compress : 0;
     s->value = make_ext(g, "value", ftype, rank, dims, ct, zip, digits);
     s->filtered = zip > 0 || digits >= 0;
     if (digits >= 0 && !(s->fbuf = malloc(s->nel * sizeof *s->fbuf))) {
@@ -259,6 +268,16 @@ static int write_parameters(h5s *h, const scene *sc, const h5s_geom *geo)
 static int write_header(h5s *h, const scene *sc, const h5s_geom *geo)
 {
     int bad = attr_str(h->file, "status", "running");
+    /* frames_complete: how many frames are wholly on disk. It is written
+     * after a frame's flush has returned and flushed alone, so a run killed
+     * inside a frame's flush (when HDF5 may have put some datasets' new
+     * extents on disk and not others) still says which frames are whole. */
+    int64_t zero = 0;
+    hid_t scalar = H5Screate(H5S_SCALAR);
+    h->done = H5Acreate2(h->file, "frames_complete", H5T_STD_I64LE, scalar, H5P_DEFAULT,
+                         H5P_DEFAULT);
+    H5Sclose(scalar);
+    bad |= h->done < 0 || H5Awrite(h->done, H5T_NATIVE_INT64, &zero) < 0;
     hid_t g = make_group(h->file, "/h5md");
     if (g < 0)
         return 1;
@@ -340,6 +359,7 @@ h5s *h5s_create(const char *path, int force, const scene *sc, const h5s_geom *ge
     h->compress = sc->compress;
     h->digits = sc->field_digits;
     h->pos_id = h->vel_id = h->ang_id = -1;
+    h->done = -1;
     /* The file is built under PATH.part and renamed once its header is on
      * disk: a run killed before that leaves no PATH at all, never a PATH that
      * HDF5 cannot open. */
@@ -581,9 +601,13 @@ int h5s_write_frame(h5s *h, const sim_frame *fr, char *err, size_t errlen)
         s->data = NULL;
     }
     h->T++;
-    /* Flush every frame: a run killed now keeps every completed frame. */
+    /* Flush every frame, then commit it: a run killed now keeps every
+     * completed frame, and frames_complete never counts a frame whose flush
+     * did not return. */
     if (H5Fflush(h->file, H5F_SCOPE_GLOBAL) < 0)
         return fail(err, errlen, h->path, "(flush) a frame");
+    if (H5Awrite(h->done, H5T_NATIVE_INT64, &h->T) < 0 || H5Fflush(h->file, H5F_SCOPE_GLOBAL) < 0)
+        return fail(err, errlen, h->path, "(commit) a frame");
     return 0;
 }
 
@@ -629,6 +653,8 @@ int h5s_close(h5s *h, int complete, char *err, size_t errlen)
         if (H5Adelete(h->file, "status") < 0 || attr_str(h->file, "status", "complete"))
             bad = 1;
     }
+    if (h->done >= 0)
+        H5Aclose(h->done);
     for (int k = 0; k < h->ns; k++) {
         free(h->s[k].fbuf);
         if (h->s[k].value >= 0)

@@ -183,31 +183,33 @@ for delay in 0.4 0.9 1.4 2.1; do
     fi
     hit=$((hit + 1))
     if h5dump -H k.h5 > dump.txt 2>&1 && h5dump -a /status k.h5 | grep -q '"running"'; then
+        # /frames_complete is the commit record: frames wholly on disk. A kill
+        # inside a frame's flush may leave some datasets one row longer than
+        # others (HDF5 without SWMR orders no writes within a flush); that row
+        # is not committed, every committed one must read back.
+        done=$(h5dump -a /frames_complete k.h5 | sed -n 's/^ *(0): \([0-9]*\).*/\1/p' | head -1)
         frames=$(h5dump -H -d /particles/grains/position/time k.h5 | sed -n 's/.*SIMPLE { ( \([0-9]*\) ).*/\1/p' | head -1)
         vals=$(h5dump -H -d /particles/grains/position/value k.h5 | sed -n 's/.*SIMPLE { ( \([0-9]*\), .*/\1/p' | head -1)
-        if [ -n "$frames" ] && [ "$frames" -ge 1 ] && [ "$frames" = "$vals" ] &&
-            h5dump -d /particles/grains/position/value -s "$((frames - 1)),0,0" -c 1,1,3 k.h5 > /dev/null; then
+        if [ -n "$done" ] && [ -n "$frames" ] && [ -n "$vals" ] && [ "$done" -ge 1 ] &&
+            [ "$frames" -ge "$done" ] && [ "$frames" -le $((done + 1)) ] &&
+            [ "$vals" -ge "$done" ] && [ "$vals" -le $((done + 1)) ] &&
+            h5dump -d /particles/grains/position/value -s "$((done - 1)),0,0" -c 1,1,3 k.h5 > /dev/null; then
             ok
             # h5py reads it too (Debian's python3-h5py, installed by tools/setup.sh).
             if [ -x /usr/bin/python3 ] && /usr/bin/python3 -c "import h5py" 2> /dev/null; then
-                # Every frame whose flush completed reads back; a kill inside the
-                # last frame's flush may leave that one frame torn (HDF5 1.10
-                # without SWMR orders no writes within a flush), never an earlier one.
                 if /usr/bin/python3 -c "
 import h5py, numpy
 f = h5py.File('k.h5', 'r')
-p = f['/particles/grains/position/value']
-assert p.shape[0] == $frames
-assert numpy.isfinite(p[:$frames - 1]).all()
-assert f['/particles/grains/velocity/time'].shape[0] == $frames
-try:
-    p[-1]
-except OSError:
-    pass
-"; then ok; else bad "h5py cannot read the killed run's completed frames"; fi
+n = int(f.attrs['frames_complete'])
+for g in ('position', 'velocity'):
+    assert numpy.isfinite(f['/particles/grains/%s/value' % g][:n]).all(), g
+t = f['/particles/grains/position/time'][:n]
+assert numpy.isfinite(t).all() and (n < 2 or (numpy.diff(t) > 0).all()), 'time'
+assert numpy.isfinite(f['/observables/plate_position/value'][:n]).all(), 'plate'
+"; then ok; else bad "h5py cannot read the killed run's committed frames"; fi
             fi
         else
-            bad "killed run after ${delay}s: frames=$frames values=$vals"
+            bad "killed run after ${delay}s: committed=$done time=$frames values=$vals"
         fi
     else
         bad "killed run after ${delay}s: file unreadable: $(head -3 dump.txt)"
