@@ -2,7 +2,8 @@
 # sweep.sh: parameter sweeps of Moon et al., PRE 65, 011301 (2002), with
 # gransim + granstat (docs/GRANSTAT.md).
 #
-#   tools/sweep.sh [--small] [--part a|b] [--build DIR] OUTDIR
+#   tools/sweep.sh [--small] [--part a|b] [--cycles N] [--gammas "G1 G2 ..."]
+#                  [--build DIR] OUTDIR
 #
 # (a) wavelength against f* at N = 6, f* = 0.4, 0.6, 0.8, 1.0, in the f/2
 #     stripe regime (Gamma = 3.0), against lambda/H = 1 + 1.1 f*^-1.32:
@@ -15,14 +16,19 @@
 # Full sizes: (a) quasi-2D 400 x 10, 200 cycles per f* (~10 CPU-s per cycle,
 # ~2 CPU-hours); (b) 1000 x 10, 400 cycles per Gamma (~6 CPU-s per cycle, ~6
 # CPU-hours). --small: (a) 160 x 4, 30 cycles; (b) 200 x 4, 40 cycles, Gamma =
-# 6.0, 6.4, 6.8, 7.2, 7.6 (2.6 CPU-minutes in all, measured). Runs go one after
-# another (the machine is shared).
+# 6.0, 6.4, 6.8, 7.2, 7.6 (2.6 CPU-minutes in all, measured). --cycles N
+# replaces the cycles per run of either part, --gammas the Gamma list of (b)
+# (a census at fewer cycles or Gammas costs in proportion; its rate has a
+# Poisson error of 1/sqrt(nucleations)). Runs go one after another (the
+# machine is shared).
 # Exit status: 0 done, 1 a run failed, 2 bad arguments.
 set -u
 
 here=$(cd "$(dirname "$0")/.." && pwd)
 small=0
 part=ab
+cycles=""
+gammas_opt=""
 build=${GS_BUILD:-$here/build}
 out=""
 while [ $# -gt 0 ]; do
@@ -31,7 +37,16 @@ while [ $# -gt 0 ]; do
         --part) shift; part=${1:-}
                 case $part in a|b) ;; *) echo "sweep.sh: --part $part: allowed a or b" >&2; exit 2 ;; esac ;;
         --build) shift; build=${1:-} ;;
-        -h|--help) sed -n '2,22p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+        --cycles) shift; cycles=${1:-}
+                  case $cycles in ''|*[!0-9]*|0) echo "sweep.sh: --cycles '$cycles': allowed a whole number >= 4" >&2; exit 2 ;; esac
+                  [ "$cycles" -ge 4 ] || { echo "sweep.sh: --cycles $cycles: allowed a whole number >= 4" >&2; exit 2; } ;;
+        --gammas) shift; gammas_opt=${1:-}
+                  for g in $gammas_opt; do
+                      echo "$g" | grep -Eq '^[0-9]+([.][0-9]+)?$' ||
+                          { echo "sweep.sh: --gammas '$gammas_opt': allowed numbers separated by spaces, e.g. \"6.0 6.6 7.2\"" >&2; exit 2; }
+                  done
+                  [ -n "$gammas_opt" ] || { echo "sweep.sh: --gammas '': allowed numbers separated by spaces" >&2; exit 2; } ;;
+        -h|--help) sed -n '2,28p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
         -*) echo "sweep.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
         *) [ -z "$out" ] || { echo "sweep.sh: more than one OUTDIR" >&2; exit 2; }; out=$1 ;;
     esac
@@ -64,6 +79,7 @@ run() {
 
 part_a() {
     if [ $small -eq 1 ]; then lx=160; ly=4; cyc=30; else lx=400; ly=10; cyc=200; fi
+    [ -z "$cycles" ] || cyc=$cycles
     csv=$out/wavelength.csv
     echo "fstar,lambda_over_H,law_over_H,ratio,lambda_sigma" > "$csv"
     for fs in 0.4 0.6 0.8 1.0; do
@@ -90,6 +106,8 @@ part_a() {
 part_b() {
     if [ $small -eq 1 ]; then lx=200; ly=4; cyc=40; gammas="6.0 6.4 6.8 7.2 7.6"
     else lx=1000; ly=10; cyc=400; gammas="6.0 6.2 6.4 6.6 6.8 7.0 7.2 7.4 7.6"; fi
+    [ -z "$cycles" ] || cyc=$cycles
+    [ -z "$gammas_opt" ] || gammas=$gammas_opt
     csv=$out/bubbles.csv
     echo "gamma,nucleations,rate_per_cycle_area,completed,mean_life,mean_max_area,kink_length,bubbles_at_start,windows_f4,windows" > "$csv"
     for g in $gammas; do
