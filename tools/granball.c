@@ -298,6 +298,21 @@ static const plot_style *styles(void)
     return st;
 }
 
+/* The end of every figure: a drawing call that failed (failed != 0) left
+ * its reason in the plot, else the PNG is written and named on stdout, as
+ * the CSVs are. Returns 0 or -1 with err filled. */
+static int write_figure(plot *p, int failed, const char *png, char *err)
+{
+    if (failed) {
+        snprintf(err, ERRLEN, "%s", plot_error(p));
+        return -1;
+    }
+    if (plot_write_png(p, png, err, ERRLEN))
+        return -1;
+    printf("wrote %s\n", png);
+    return 0;
+}
+
 /* Sampled heights of the ball (one track) and the plate over [t0, t0 + cycles]. */
 static int sample(const track *tr, double gamma, double t0, long cycles, double **t,
                   double **zb, double **zp, int **fly, size_t *n, char *err)
@@ -360,17 +375,13 @@ static int trajectory(double gamma, long cycles, long transient, const char *png
         const plot_style *st = styles();
         if (plot_create(width, height, 1, &p, err, ERRLEN))
             goto out;
-        if (plot_labels(p, 0, title, "t / T", "height / A")
+        int failed = plot_labels(p, 0, title, "t / T", "height / A")
             || plot_line(p, 0, t, zb, n, st[0], "ball")
             || plot_line(p, 0, t, zp, n, st[1], "plate")
             || plot_hline(p, 0, 1.0 / gamma, st[2], "plate acceleration = -g")
-            || plot_xrange(p, 0, 0.0, (double)cycles) || y_with_legend_room(p, zb, NULL, n)) {
-            snprintf(err, ERRLEN, "%s", plot_error(p));
+            || plot_xrange(p, 0, 0.0, (double)cycles) || y_with_legend_room(p, zb, NULL, n);
+        if (write_figure(p, failed, png, err))
             goto out;
-        }
-        if (plot_write_png(p, png, err, ERRLEN))
-            goto out;
-        printf("wrote %s\n", png);
     }
     rc = 0;
 out:
@@ -442,20 +453,16 @@ static int fig6(const char *png, const opts *o, char *err)
     const plot_style *st = styles();
     if (plot_create(o->width, o->height, 1, &p, err, ERRLEN))
         goto out;
-    if (plot_labels(p, 0, title, "t / T", "height / A")
+    int failed = plot_labels(p, 0, title, "t / T", "height / A")
         || plot_line(p, 0, t, zu, n, st[0], "unperturbed ball")
         || plot_line(p, 0, tt, zq, n2, st[3], "perturbed ball")
         || plot_line(p, 0, t, zp, n, st[1], "plate")
         || plot_hline(p, 0, 1.0 / o->gamma, st[2], "plate acceleration = -g")
         || plot_xrange(p, 0, 0.0, (double)o->cycles)
         || y_with_legend_room(p, zu, zq, n < n2 ? n : n2)
-        || (!isnan(ax) && plot_arrow(p, 0, ax, ay, "next collision"))) {
-        snprintf(err, ERRLEN, "%s", plot_error(p));
+        || (!isnan(ax) && plot_arrow(p, 0, ax, ay, "next collision"));
+    if (write_figure(p, failed, png, err))
         goto out;
-    }
-    if (plot_write_png(p, png, err, ERRLEN))
-        goto out;
-    printf("wrote %s\n", png);
     rc = 0;
 out:
     plot_destroy(p);
@@ -596,7 +603,6 @@ out:
 static int scan_plot(const opts *o, const scan_out *s, char *err)
 {
     plot *p = NULL;
-    int rc = -1;
     if (plot_create(o->width, o->height, 2, &p, err, ERRLEN))
         return -1;
     plot_style dot = plot_style_marker(0.1, 0.1, 0.5, 0.6);
@@ -623,10 +629,7 @@ static int scan_plot(const opts *o, const scan_out *s, char *err)
                                  ? "\xe2\x88\x9a(4 + n\xc2\xb2\xcf\x80\xc2\xb2): period doubling" : NULL);
         }
     }
-    if (!ok)
-        snprintf(err, ERRLEN, "%s", plot_error(p));
-    else if (!plot_write_png(p, o->plot, err, ERRLEN))
-        rc = 0;
+    int rc = write_figure(p, !ok, o->plot, err);
     plot_destroy(p);
     return rc;
 }
@@ -681,11 +684,8 @@ static int scan(const opts *o, char *err)
         csv = NULL;
         printf("wrote %s\n", o->csv);
     }
-    if (o->plot) {
-        if (scan_plot(o, &s, err))
-            goto out;
-        printf("wrote %s\n", o->plot);
-    }
+    if (o->plot && scan_plot(o, &s, err))
+        goto out;
     rc = 0;
 out:
     if (csv)

@@ -126,6 +126,31 @@ static int parse_double(const char *s, double *out)
     return 0;
 }
 
+/* The numeric options in one table: the field of o each sets and the range
+ * its value d (text v) must lie in, so that all are checked and reported
+ * alike. Returns 0, or 2 after the message for a value out of range or an
+ * option a that is not one of them. */
+static int set_number(opts *o, const char *a, const char *v, double d)
+{
+    enum { POSITIVE, NONNEG, PHASE };
+    const struct { const char *name; double *field; int range; } num[] = {
+        {"--at-phase", &o->at_phase, PHASE}, {"--cell", &o->cell, POSITIVE},
+        {"--from", &o->from, NONNEG},        {"--width", &o->width, POSITIVE},
+        {"--smooth", &o->smooth, NONNEG},    {"--min-area", &o->min_area, NONNEG},
+        {"--contact", &o->contact, POSITIVE},
+    };
+    for (size_t k = 0; k < sizeof num / sizeof num[0]; k++) {
+        if (strcmp(a, num[k].name)) continue;
+        if (num[k].range == PHASE && (d < 0 || d >= 1))
+            return bad("%s %s: allowed 0 <= P < 1", a, v);
+        if (num[k].range == POSITIVE && !(d > 0)) return bad("%s %s: must be > 0", a, v);
+        if (num[k].range == NONNEG && d < 0) return bad("%s %s: must be >= 0", a, v);
+        *num[k].field = d;
+        return 0;
+    }
+    return bad("unknown option %s (see --help)", a);
+}
+
 static int parse_args(int argc, char **argv, opts *o)
 {
     memset(o, 0, sizeof *o);
@@ -176,30 +201,8 @@ static int parse_args(int argc, char **argv, opts *o)
             if (!o->nx_list) return bad("--x %s: no position given", v);
         } else {
             if (parse_double(v, &d)) return bad("%s %s: not a number", a, v);
-            if (!strcmp(a, "--at-phase")) {
-                if (d < 0 || d >= 1) return bad("--at-phase %s: allowed 0 <= P < 1", v);
-                o->at_phase = d;
-            } else if (!strcmp(a, "--cell")) {
-                if (!(d > 0)) return bad("--cell %s: must be > 0", v);
-                o->cell = d;
-            } else if (!strcmp(a, "--from")) {
-                if (d < 0) return bad("--from %s: must be >= 0", v);
-                o->from = d;
-            } else if (!strcmp(a, "--width")) {
-                if (!(d > 0)) return bad("--width %s: must be > 0", v);
-                o->width = d;
-            } else if (!strcmp(a, "--smooth")) {
-                if (d < 0) return bad("--smooth %s: must be >= 0", v);
-                o->smooth = d;
-            } else if (!strcmp(a, "--min-area")) {
-                if (d < 0) return bad("--min-area %s: must be >= 0", v);
-                o->min_area = d;
-            } else if (!strcmp(a, "--contact")) {
-                if (!(d > 0)) return bad("--contact %s: must be > 0", v);
-                o->contact = d;
-            } else {
-                return bad("unknown option %s (see --help)", a);
-            }
+            int r = set_number(o, a, v, d);
+            if (r) return r;
         }
     }
     if (!o->file) return bad("no input file (usage: granstat SIM.h5 COMMAND, see --help)");
@@ -460,16 +463,25 @@ static int64_t pick_frames(sfile *f, const opts *o, int64_t *frames, int64_t *cy
     return m;
 }
 
+/* --before-landing without --at-phase (psd, wavelength): o->at_phase becomes
+ * the stored plate phase just before the layer lands. Returns 0, or 2 after
+ * the message when there is no such phase. */
+static int resolve_landing(sfile *f, opts *o)
+{
+    if (!o->before_landing || !isnan(o->at_phase)) return 0;
+    o->at_phase = landing_phase(f, o);
+    if (isnan(o->at_phase))
+        return bad("%s: --before-landing needs positions and >= 4 frames per cycle",
+                   sfile_path(f));
+    summary("before landing: plate phase %.4f", o->at_phase);
+    return 0;
+}
+
 static int cmd_psd(sfile *f, const opts *o_in, int wavelength_only)
 {
     opts oo = *o_in, *o = &oo;
-    if (o->before_landing && isnan(o->at_phase)) {
-        o->at_phase = landing_phase(f, o);
-        if (isnan(o->at_phase))
-            return bad("%s: --before-landing needs positions and >= 4 frames per cycle",
-                       sfile_path(f));
-        summary("before landing: plate phase %.4f", o->at_phase);
-    }
+    int r0 = resolve_landing(f, o);
+    if (r0) return r0;
     const sfile_info *in = sfile_get_info(f);
     char err[ERRLEN];
     int fnx = 0, fny = 0;
@@ -581,13 +593,8 @@ static int cmd_wavelength(sfile *f, const opts *o_in)
     const sfile_info *in = sfile_get_info(f);
     if (!use_2d(in, o_in)) return cmd_psd(f, o_in, 1);
     opts oo = *o_in, *o = &oo;
-    if (o->before_landing && isnan(o->at_phase)) {
-        o->at_phase = landing_phase(f, o);
-        if (isnan(o->at_phase))
-            return bad("%s: --before-landing needs positions and >= 4 frames per cycle",
-                       sfile_path(f));
-        summary("before landing: plate phase %.4f", o->at_phase);
-    }
+    int r0 = resolve_landing(f, o);
+    if (r0) return r0;
     char err[ERRLEN];
     source s;
     int r = source_init(&s, f, o, err, sizeof err);

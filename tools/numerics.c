@@ -160,6 +160,31 @@ static int nx_write(plot *p, const nx_opts *o, const char *name, FILE *md, const
     return 0;
 }
 
+/* A figure of `rows` panels, or NULL with the reason printed: a figure that
+ * cannot be made fails its section the same way everywhere. */
+static plot *nx_plot(int width, int height, int rows)
+{
+    char err[NX_ERR];
+    plot *p;
+    if (plot_create(width, height, rows, &p, err, sizeof err)) {
+        fprintf(stderr, "numerics: %s\n", err);
+        return NULL;
+    }
+    return p;
+}
+
+/* The w^-1/2 guide through the first of nw points (ws[i], sd[i]): the fall
+ * of the sd of w-cycle means for independent cycles, to compare the
+ * measured fall with. */
+static void nx_guide_half(plot *p, int panel, const double *ws, const double *sd, int nw)
+{
+    if (nw <= 0)
+        return;
+    double gx[2] = {log10(ws[0]), log10(ws[nw - 1])};
+    double gy[2] = {log10(sd[0]), log10(sd[0]) - 0.5 * (gx[1] - gx[0])};
+    plot_line(p, panel, gx, gy, 2, plot_style_line(0.4, 0.4, 0.4, 1, PLOT_DASHED), "w^-1/2");
+}
+
 /* ---------- statistics ---------- */
 
 static double nx_mean(const double *x, size_t n)
@@ -335,11 +360,9 @@ static int nx_exp_bounce(const nx_opts *o, FILE *md)
                 "| case | root_tol | max abs z error | CPU s per run | root iterations per plate contact |\n"
                 "|---|---|---|---|---|\n",
             T, cases[0].nsamp, R);
-    plot *p;
-    if (plot_create(900, 700, 2, &p, err, sizeof err)) {
-        fprintf(stderr, "numerics: %s\n", err);
+    plot *p = nx_plot(900, 700, 2);
+    if (!p)
         return 1;
-    }
     for (int c = 0; c < 2; c++) {
         nx_bounce *b = &cases[c];
         static scene sc;
@@ -433,9 +456,9 @@ static int nx_exp_gas(const nx_opts *o, FILE *md)
         }
         sim_destroy(s);
     }
-    plot *p;
-    if (plot_create(900, 420, 1, &p, err, sizeof err))
-        return fprintf(stderr, "numerics: %s\n", err), 1;
+    plot *p = nx_plot(900, 420, 1);
+    if (!p)
+        return 1;
     nx_loglog(p, 0, cp, e, NX_NTOL, 1, "root_tol 1e-4 ... 1e-14");
     plot_labels(p, 0, "elastic gas over a still plate: energy drift", "log10 CPU s",
                 "log10 max |E/E0 - 1|");
@@ -1116,9 +1139,9 @@ static int nx_exp_com(const nx_opts *o, FILE *md)
     }
     fprintf(md, "\nRecommended defaults and the reasons: docs/NUMERICS.md.\n\n");
     /* Plots: error against CPU per cycle, one curve per knob. */
-    plot *p;
-    if (plot_create(900, 1050, 3, &p, err, sizeof err))
-        return fprintf(stderr, "numerics: %s\n", err), 1;
+    plot *p = nx_plot(900, 1050, 3);
+    if (!p)
+        return 1;
     const char *knobs[3] = {"rest_speed", "tc", "root_tol"};
     for (int q = 0; q < 3; q++) {
         double x[16], y1[16], y2[16], y3[16];
@@ -1353,9 +1376,9 @@ static int nx_exp_bed(const nx_opts *o, FILE *md)
     }
     free(pos0);
     fprintf(md, "\nThe defaults cycle by cycle (is the creep decaying?): %s.\n\n", creep);
-    plot *p;
-    if (plot_create(900, 760, 2, &p, err, sizeof err))
-        return fprintf(stderr, "numerics: %s\n", err), 1;
+    plot *p = nx_plot(900, 760, 2);
+    if (!p)
+        return 1;
     const char *lab[3] = {"rest_speed", "tc", "pure Walton, rest_stack = 0"};
     for (int q = 0; q < 3; q++)
         if (m[q] > 0) { /* a group whose runs all failed has nothing to plot */
@@ -1439,6 +1462,17 @@ static int nx_window_table(const double *x, int n, double *ws, double *sd, int c
     return nw;
 }
 
+/* The long run of sections 4 and 4b failed: said in the report, and the
+ * section ends without failing the program, as the other sections still
+ * run. Releases the run and the settled bed; returns 0. */
+static int nx_long_failed(FILE *md, nx_series *lr, double *pos0)
+{
+    fprintf(md, "The long run failed: %s (cycle %.3f)\n\n", lr->fail, lr->fail_cycle);
+    nx_series_free(lr);
+    free(pos0);
+    return 0;
+}
+
 static int nx_exp_stat(const nx_opts *o, FILE *md)
 {
     char err[NX_ERR];
@@ -1459,12 +1493,8 @@ static int nx_exp_stat(const nx_opts *o, FILE *md)
     nx_series lr;
     nx_knobs d = o->def;
     nx_run rl = nx_mkrun(base, 6, &d, pos0, Clong, 0, 10.0 * Clong);
-    if (nx_layer_guarded(&rl, &lr)) {
-        fprintf(md, "The long run failed: %s (cycle %.3f)\n\n", lr.fail, lr.fail_cycle);
-        nx_series_free(&lr);
-        free(pos0);
-        return 0;
-    }
+    if (nx_layer_guarded(&rl, &lr))
+        return nx_long_failed(md, &lr, pos0);
     int C = Clong, n = C - c0;
     double *h = malloc(C * sizeof *h), *l = malloc(C * sizeof *l), *cf = malloc(C * sizeof *cf);
     if (!h || !l || !cf) {
@@ -1498,20 +1528,13 @@ static int nx_exp_stat(const nx_opts *o, FILE *md)
     nx_window_table(cf + c0, n, ws, sc, 8);
     for (int i = 0; i < nw; i++)
         fprintf(md, "| %.0f | %.3g | %.3g | %.3g |\n", ws[i], sh[i], sl[i], sc[i]);
-    plot *p;
-    int rc = 0;
-    if (plot_create(900, 450, 1, &p, err, sizeof err)) {
-        fprintf(stderr, "numerics: %s\n", err);
-        rc = 1;
-    } else {
+    plot *p = nx_plot(900, 450, 1);
+    int rc = 1;
+    if (p) {
         nx_loglog(p, 0, ws, sh, nw, 0, "<h> (sigma)");
         nx_loglog(p, 0, ws, sl, nw, 1, "landing phase (cycles)");
         nx_loglog(p, 0, ws, sc, nw, 2, "contact fraction");
-        if (nw > 0) { /* w^-1/2 guide through the first <h> point */
-            double gx[2] = {log10(ws[0]), log10(ws[nw - 1])};
-            double gy[2] = {log10(sh[0]), log10(sh[0]) - 0.5 * (gx[1] - gx[0])};
-            plot_line(p, 0, gx, gy, 2, plot_style_line(0.4, 0.4, 0.4, 1, PLOT_DASHED), "w^-1/2");
-        }
+        nx_guide_half(p, 0, ws, sh, nw); /* through the first <h> point */
         plot_labels(p, 0, "80 x 4 layer: statistical error of a run of w cycles (sd of w-cycle means)",
                     "log10 w (cycles)", "log10 sd");
         plot_legend(p, 0, PLOT_BOTTOM_LEFT);
@@ -1707,11 +1730,7 @@ static int nx_wave_spectrum_plot(const nx_opts *o, FILE *md, const nx_series *r,
                     "log10 wavelength 2 pi / k (sigma)", "log10 P (sigma^3), k P (sigma^2)");
         plot_legend(p, 0, PLOT_BOTTOM_RIGHT);
         nx_loglog(p, 1, ws, sd, (size_t)nw, 0, "sd of lambda from w cycles");
-        if (nw > 0) {
-            double gx[2] = {log10(ws[0]), log10(ws[nw - 1])};
-            double gy[2] = {log10(sd[0]), log10(sd[0]) - 0.5 * (gx[1] - gx[0])};
-            plot_line(p, 1, gx, gy, 2, plot_style_line(0.4, 0.4, 0.4, 1, PLOT_DASHED), "w^-1/2");
-        }
+        nx_guide_half(p, 1, ws, sd, nw);
         plot_labels(p, 1, "statistical error of lambda against the number of cycles",
                     "log10 w (cycles)", "log10 sd of lambda (sigma)");
         plot_legend(p, 1, PLOT_TOP_RIGHT);
@@ -1732,10 +1751,9 @@ static int nx_wave_spectrum_plot(const nx_opts *o, FILE *md, const nx_series *r,
 static int nx_wave_knob_plot(const nx_opts *o, FILE *md, const double *cpu, const nx_wl *wl,
                              int n, double law, const char *const *labels)
 {
-    char err[NX_ERR];
-    plot *p;
-    if (plot_create(900, 450, 1, &p, err, sizeof err))
-        return fprintf(stderr, "numerics: %s\n", err), 1;
+    plot *p = nx_plot(900, 450, 1);
+    if (!p)
+        return 1;
     for (int i = 0; i < n; i++) {
         if (!isfinite(wl[i].lambda) || !(cpu[i] > 0))
             continue;
@@ -1793,12 +1811,8 @@ static int nx_exp_wave(const nx_opts *o, FILE *md)
     nx_series lr;
     nx_run rl = nx_mkrun(base, 6, &o->def, pos0, Clong, fpc, 10.0 * Clong);
     rl.comove = 1; /* see nx_wave_start */
-    if (nx_layer_guarded(&rl, &lr)) {
-        fprintf(md, "The long run failed: %s (cycle %.3f)\n\n", lr.fail, lr.fail_cycle);
-        nx_series_free(&lr);
-        free(pos0);
-        return 0;
-    }
+    if (nx_layer_guarded(&rl, &lr))
+        return nx_long_failed(md, &lr, pos0);
     nx_wl W;
     double ws[8], sd[8];
     if (nx_wl_blocks(&lr, c0, wb, &W, err, sizeof err)) {
@@ -2038,18 +2052,11 @@ static int nx_exp_bubble(const nx_opts *o, FILE *md)
                 all.nucleations > 0 ? "" : "more than ", need, wlong, sdlong,
                 wlong > 0 ? sdlong / (sqrt(all.rate * area * (wlong - 3)) / ((wlong - 3) * area)) : NAN,
                 need_blk);
-    plot *p;
-    int rc = 0;
-    if (plot_create(900, 450, 1, &p, err, sizeof err)) {
-        fprintf(stderr, "numerics: %s\n", err);
-        rc = 1;
-    } else {
+    plot *p = nx_plot(900, 450, 1);
+    int rc = 1;
+    if (p) {
         nx_loglog(p, 0, ws, sd, (size_t)nw, 0, "sd of the rate of w-cycle runs");
-        if (nw > 0) {
-            double gx[2] = {log10(ws[0]), log10(ws[nw - 1])};
-            double gy[2] = {log10(sd[0]), log10(sd[0]) - 0.5 * (gx[1] - gx[0])};
-            plot_line(p, 0, gx, gy, 2, plot_style_line(0.4, 0.4, 0.4, 1, PLOT_DASHED), "w^-1/2");
-        }
+        nx_guide_half(p, 0, ws, sd, nw);
         plot_hline(p, 0, log10(all.rate), plot_style_line(0.8, 0.2, 0.15, 1, PLOT_DOTTED),
                    "the rate");
         plot_labels(p, 0, "bubble nucleation rate, 200 x 10, Gamma = 7.2: statistical error",
