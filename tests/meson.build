@@ -14,3 +14,6 @@ endif
 if fs.exists('stat/meson.build')
   subdir('stat')
 endif
+if fs.exists('physics/meson.build')
+  subdir('physics')
+endif

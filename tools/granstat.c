@@ -882,36 +882,42 @@ static int cmd_landings(sfile *f, const opts *o)
             in->has_velocities ? "v from velocities" : "v from positions");
     summary("cycle c runs from take-off phase %.4f of c to that of c + 1; window width %g", to, o->width);
     summary("J = plate impulse per unit mass in the cycle / (g T); pushed (P) when J > 1/2");
-    int n_alt = 0, n_every = 0;
+    int n_alt = 0, n_every = 0, n_third = 0;
     double jpar_all[2] = {0, 0};
     int npar_all[2] = {0, 0};
+    unsigned char *hit = malloc((size_t)nc);
+    if (!hit) { rc = failure("out of memory"); goto done; }
     for (int w = 0; w < a.nw; w++) {
         char pat[1024];
         int pl = 0;
         double js[2] = {0, 0};
-        int ns[2] = {0, 0}, pushed[2] = {0, 0};
+        int ns[2] = {0, 0};
+        int64_t half = nc / 2; /* second half only: the start is a transient */
         for (int64_t c = 0; c < nc; c++) {
             size_t k = (size_t)c * a.nw + w;
             if (pl < (int)sizeof pat - 1) pat[pl++] = J[k] > 0.5 ? 'P' : '.';
-            if (c < nc / 2) continue; /* second half only: the start is a transient */
+            hit[c] = J[k] > 0.5;
+            if (c < half) continue;
             int par = (int)(((cnum[c] % 2) + 2) % 2);
             js[par] += J[k];
             ns[par]++;
-            pushed[par] += J[k] > 0.5;
         }
         pat[pl] = 0;
         for (int q = 0; q < 2; q++) { jpar_all[q] += js[q]; npar_all[q] += ns[q]; }
-        const char *v = "irregular";
-        if (pushed[0] + pushed[1] >= ns[0] + ns[1] - 1) { v = "every cycle"; n_every++; }
-        else if ((pushed[0] >= ns[0] - 1 && pushed[1] <= 1) || (pushed[1] >= ns[1] - 1 && pushed[0] <= 1)) {
-            v = pushed[0] > pushed[1] ? "every other cycle (even)" : "every other cycle (odd)";
-            n_alt++;
-        }
+        int r, per = phase_landing_period(hit + half, cnum[half], (int)(nc - half), 3, &r);
+        static const char *const parity[2] = {"every other cycle (even)", "every other cycle (odd)"};
+        char third[64];
+        snprintf(third, sizeof third, "every third cycle (cycle = %d mod 3)", r);
+        const char *v = per == 1 ? "every cycle" : per == 2 ? parity[r] : per == 3 ? third : "irregular";
+        n_every += per == 1;
+        n_alt += per == 2;
+        n_third += per == 3;
         summary("x = %7.2f: %s  2nd half: <J> even %.2f odd %.2f, %s", a.xs[w], pat,
                 ns[0] ? js[0] / ns[0] : NAN, ns[1] ? js[1] / ns[1] : NAN, v);
     }
-    summary("verdict: %d of %d windows pushed every other cycle (f/4, n = 2), %d every cycle",
-            n_alt, a.nw, n_every);
+    free(hit);
+    summary("verdict: %d of %d windows pushed every other cycle (f/4, n = 2), %d every cycle, "
+            "%d every third cycle (f/3 flat or f/6, n = 3)", n_alt, a.nw, n_every, n_third);
     /* Plate collisions per grain per cycle (stored cumulative event count): the
      * cost driver of the event-driven run (DESIGN.md s.4), not a landing test. */
     const double *ev = sfile_plate_events(f);

@@ -359,3 +359,28 @@ void phase_tracker_census(const phase_tracker *t, phase_census *c)
     c->mean_max_area = t->nrec ? area / t->nrec : NAN;
     c->mean_kink_length = t->ncycles ? t->kink_sum / t->ncycles : NAN;
 }
+
+int phase_landing_period(const unsigned char *pushed, int64_t cycle0, int n, int pmax,
+                         int *residue)
+{
+    *residue = 0;
+    for (int p = 1; p <= pmax; p++) {
+        if (n < 2 * p)
+            return 0;
+        for (int r = 0; r < p; r++) {
+            int in = 0, in_pushed = 0, out_pushed = 0;
+            for (int k = 0; k < n; k++) {
+                int64_t c = cycle0 + k;
+                int on = (int)(((c % p) + p) % p) == r;
+                in += on;
+                in_pushed += on && pushed[k];
+                out_pushed += !on && pushed[k];
+            }
+            if (in_pushed >= in - 1 && out_pushed <= 1) {
+                *residue = r;
+                return p;
+            }
+        }
+    }
+    return 0;
+}

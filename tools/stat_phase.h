@@ -78,4 +78,17 @@ const phase_row *phase_tracker_rows(const phase_tracker *t, size_t *n);
 int phase_tracker_background(const phase_tracker *t);
 void phase_tracker_census(const phase_tracker *t, phase_census *c);
 
+/* Landing period of one region (granstat landings). pushed[k] != 0 when the
+ * plate pushed the region in drive cycle cycle0 + k, k < n. The region lands
+ * every p-th cycle when the cycles of one residue class r = cycle mod p are
+ * pushed in all but at most one of them and the other classes together in at
+ * most one (one miss or one stray push is a transition, not a new state;
+ * the f/4 test granstat made before, for p = 2). p = 1: every cycle (all but
+ * one pushed). Returns the smallest p in 1..pmax that fits, 0 when none does
+ * (irregular, or fewer than 2 p cycles to judge); *residue = r (0 for p = 1).
+ * The paper's states: p = 1 f/2 waves, p = 2 f/2 flat or f/4, p = 3 f/3 flat
+ * or f/6 (Sec. VI: a 10 x 10 layer lands every third cycle at Gamma 8-11). */
+int phase_landing_period(const unsigned char *pushed, int64_t cycle0, int n, int pmax,
+                         int *residue);
+
 #endif

@@ -464,6 +464,37 @@ static void test_tracker_census(void **state)
     phase_tracker_destroy(t);
 }
 
+/* Landing period from a string of pushed cycles ('P') and free ones ('.'):
+ * every cycle, every other, every third, with one transition miss allowed,
+ * and irregular. */
+static int period_of(const char *pat, int64_t cycle0, int *r)
+{
+    unsigned char p[256];
+    int n = (int)strlen(pat);
+    for (int k = 0; k < n; k++) p[k] = pat[k] == 'P';
+    return phase_landing_period(p, cycle0, n, 3, r);
+}
+
+static void test_landing_period(void **state)
+{
+    (void)state;
+    int r;
+    assert_int_equal(period_of("PPPPPPPPPPPP", 0, &r), 1);
+    assert_int_equal(period_of("PPPPP.PPPPPP", 0, &r), 1);   /* one miss */
+    assert_int_equal(period_of("P.P.P.P.P.P.", 0, &r), 2);
+    assert_int_equal(r, 0);
+    assert_int_equal(period_of("P.P.P.P.P.P.", 7, &r), 2);   /* pushed on odd cycles */
+    assert_int_equal(r, 1);
+    assert_int_equal(period_of("P.P.PPP.P.P.", 0, &r), 2);   /* one stray push */
+    assert_int_equal(period_of("P..P..P..P..P..", 0, &r), 3);
+    assert_int_equal(r, 0);
+    assert_int_equal(period_of(".P..P..P..P..P.", 10, &r), 3);
+    assert_int_equal(r, 2);                                   /* cycles 11, 14, ...: 11 mod 3 */
+    assert_int_equal(period_of("P..P..P..P.PP.PP.P", 0, &r), 0); /* 3 -> mixed: irregular */
+    assert_int_equal(period_of("P.PP.PP..P.P..PP.", 0, &r), 0);
+    assert_int_equal(period_of("P..", 0, &r), 0);              /* too short to judge p = 3 */
+}
+
 static void test_bad_input(void **state)
 {
     (void)state;
@@ -500,6 +531,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_two_domains_kinks),
         cmocka_unit_test(test_tracker_periodic_centroid),
         cmocka_unit_test(test_tracker_census),
+        cmocka_unit_test(test_landing_period),
         cmocka_unit_test(test_bad_input),
     };
     int rc = cmocka_run_group_tests(tests, NULL, NULL);
