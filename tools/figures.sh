@@ -9,7 +9,8 @@
 #   --small    the quick variants assets/scenes/fig*_small.ini (about a minute
 #              of CPU each; the whole set ~10 CPU-minutes on 2 cores)
 #   --reuse    do not re-simulate a figure whose OUTDIR/NAME.h5 is complete
-#   --only L   only the figures in the comma-separated list L (e.g. fig7,fig8)
+#   --only L   only the figures in the comma-separated list L (e.g. fig7,fig8;
+#              sec6 is the paper's Sec. VI f/3 box)
 #   --build D  meson build directory holding tools/gransim etc. (default:
 #              $GS_BUILD, else build/ under the source root)
 #
@@ -187,6 +188,14 @@ fig1213() {
     render $f --layout top,height -o "$out/$f.mp4"
 }
 
+# Sec. VI: the small periodic box that lands every third cycle (the
+# simulation behind the f/3 and f/6 states of Figs. 12 and 13).
+sec6() {
+    f=sec6_f3_box
+    sim $f || return
+    summary $f landings --from 6 -o "$out/${f}_landings.csv" --plot "$out/$f.png"
+}
+
 want fig3 && fig3
 for t in b d f; do want fig4$t && fig4 $t; done
 want fig7 && fig7
@@ -197,6 +206,7 @@ want fig11a && fig11 a
 want fig11b && fig11 b
 want fig12 && fig1213 fig12
 want fig13 && fig1213 fig13
+want sec6 && sec6
 
 # ---------------------------------------------------------------- index.html
 caption() {
@@ -209,6 +219,7 @@ caption() {
     fig10) echo "A sequence of an f/2 flat pattern with a kink, obtained from the simulation of a 2D layer for &Gamma; = 5.2, f* = 0.6, and N = 9. Each circle corresponds to a particle. The gray scale of the particles indicates the magnitude of the horizontal momentum |p<sub>x</sub>|, increasing from black to white. As the layer is pushed up by the plate, a density wave forms, which initiates a momentum transfer propagating rightward." ;;
     fig11a|fig11b) echo "Space-time plots of horizontal momentum &lang;p<sub>x</sub>&rang;(x,t) of a phase bubble (a) in a quasi-2D f/2 flat pattern, and (b) in a 3D f/2 flat pattern (cross section along the diameter of a phase bubble). The values increase from black to white [...]. A phase bubble in a quasi-2D layer oscillates symmetrically, while in a 3D layer oscillates asymmetrically, shrink and disappear. A quasi-2D layer of size 100&sigma; &times; 10&sigma; is used for (a), and the phase bubble in (b) was created by decreasing &Gamma; from 8.5 to 5.2. f* = 0.6 and N = 6 for both." ;;
     fig12) echo "A sequence of a transient f/3 flat pattern obtained from the experiment. The friction due to the side wall creates a kink, which propagates to the center of the container in the radial direction [...] and destroys the f/3 flat pattern. &Gamma; was suddenly increased from below the onset, about 2.0, to 7.8; f* = 0.94 and N = 6. [...] L = 847&sigma;." ;;
+    sec6_f3_box) echo "(Sec. VI, no figure) To test this conjecture, we performed a series of numerical simulations of a small layer (10&sigma; &times; 10&sigma; and 20&sigma; &times; 20&sigma; with N = 6) in the randomly moving labyrinths regime for (&Gamma;, f*) = (8 - 11, 0.8 - 1.0), using periodic horizontal boundary conditions. In these simulations, we observed that the layer collides with the plate every third cycle, and that the dynamics is stable up to order of 1000 cycles. [Here: 10&sigma; &times; 10&sigma;, &Gamma; = 2 for 5 cycles, then 9, f* = 0.9; the plot shows the cycles in which the plate pushes each of 8 windows.]" ;;
     fig13) echo "A sequence of a transient f/6 pattern, obtained from the experiment. The undulation of the layer creates kinks in the middle of the layer, which destroys the f/6 pattern. &Gamma; was suddenly increased from 2.0 (below pattern onset), to 10 (f* = 1.2 and N = 6). [...]" ;;
     esac
 }
@@ -227,7 +238,7 @@ html=$out/index.html
         echo "<p>Full scenes (<code>assets/scenes/fig*.ini</code>).</p>"
     fi
     echo "<p>Generated $(date -u '+%Y-%m-%d %H:%M UTC') by tools/figures.sh.</p>"
-    for f in fig3 fig4b fig4d fig4f fig7 fig8 fig9 fig10 fig11a fig11b fig12 fig13; do
+    for f in fig3 fig4b fig4d fig4f fig7 fig8 fig9 fig10 fig11a fig11b fig12 fig13 sec6_f3_box; do
         # Every figure with results in OUTDIR (also from earlier --only runs).
         found=0
         for p in "$out/$f".* "$out/$f"[a-z_]*; do [ -e "$p" ] && found=1; done
