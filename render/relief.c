@@ -9,6 +9,16 @@
 #define DEG (3.14159265358979323846 / 180.0)
 #define MAX_LIGHTS 64
 #define SOFT_DEG 6.0 /* penumbra of an LED, degrees (see lit) */
+#define PAD_MAX 256 /* longest march (cells) the padded copy serves */
+
+/* One step of the march towards a light: the sample at cell (i, j) + s
+ * (ux, uy) is the bilinear mean of the four cells from (i + di, j + dj) with
+ * weights fu, fv (and gu = 1 - fu, gv = 1 - fv); for a start on the grid's
+ * cells these are the same at every start, so they are worked out once. */
+typedef struct march_at {
+    long di, dj, off; /* off = dj * (row of the padded copy) + di, set per frame */
+    double fu, gu, fv, gv;
+} march_at;
 
 struct relief {
     relief_opts o;
@@ -19,18 +29,84 @@ struct relief {
     double tlow, thigh;  /* horizon slopes where a light starts and ends fading */
     double tlit;         /* below this horizon slope S = 1 for sure (no atan needed) */
     double mx[MAX_LIGHTS], my[MAX_LIGHTS], mstep; /* march step towards light k, cells */
+    march_at *mat;       /* [K][nt] where each step of the march towards k samples (see lit) */
+    double *ms, *minv, *mnext; /* [nt] the step s, 1 / (s step), the next step's s step */
+    int nt;              /* steps of the longest march the padded copy serves */
+    unsigned char *nin;  /* [ny][nx][K] clamped grid: steps that stay on it, <= nt = 54
+                          * (NULL: periodic) */
     float *gx, *gy;      /* [ny][nx] slopes of the smoothed height */
     float *tmp;          /* [ny][nx] smoothing scratch */
     float *gin;          /* [ny][nx] input with empty columns at h = 0, smoothed */
     float *shadow;       /* [ny][nx][K] S_k on the input grid, the K lights of a cell together */
     double *mom;         /* [ny][nx][3] sum_k S_k, sum_k lx_k S_k, sum_k ly_k S_k (see shade_row) */
     double gentle2;      /* |grad h|^2 below which every n . l_k > 0 */
-    float *pad;          /* [ny + 2 W][nx + 2 W] gin with a border of W wrapped or clamped cells */
+    double *pad;         /* [ny + 2 W][nx + 2 W] gin with a border of W wrapped or clamped cells
+                          * (double: the march reads it, no conversion per read) */
     size_t pad_cap;
     long pw;             /* W, enough for this frame's longest march (0: no padded copy) */
     long *col;           /* [w][2] input columns either side of each shading column */
     double *fcol;        /* [w] weight of the second one */
 };
+
+/* The march's steps s = 1, 2, .., 16, 18, .. (ds = 1 + s/16 cells, see
+ * lit) up to the padded copy's longest march, and where each samples
+ * towards each light: s (ux, uy) splits into a whole cell and a fraction
+ * that are the same from every cell, so the march's loop reads them
+ * instead of flooring two coordinates per step. On a clamped grid the
+ * march ends where it leaves the grid: how many steps stay on it is fixed
+ * by the start and the light, so it is counted here, once. */
+static int march_tables(relief *r)
+{
+    int K = r->o.lights, nt = 0;
+    for (long si = 1; si <= PAD_MAX + 1; si += 1 + si / 16)
+        nt++;
+    r->nt = nt;
+    r->mat = malloc((size_t)K * (size_t)nt * sizeof *r->mat);
+    r->ms = malloc(3 * (size_t)nt * sizeof(double));
+    if (!r->mat || !r->ms)
+        return -1;
+    r->minv = r->ms + nt;
+    r->mnext = r->ms + 2 * nt;
+    long si = 1;
+    for (int n = 0; n < nt; n++, si += 1 + si / 16) {
+        r->ms[n] = (double)si;
+        r->minv[n] = 1.0 / ((double)si * r->mstep);
+        r->mnext[n] = (double)(si + 1 + si / 16) * r->mstep;
+        for (int k = 0; k < K; k++) {
+            march_at *a = &r->mat[k * nt + n];
+            double u = r->ms[n] * r->mx[k], v = r->ms[n] * r->my[k];
+            a->di = (long)floor(u);
+            a->dj = (long)floor(v);
+            a->fu = u - (double)a->di;
+            a->fv = v - (double)a->dj;
+            a->gu = 1 - a->fu;
+            a->gv = 1 - a->fv;
+            a->off = 0;
+        }
+    }
+    if (r->o.periodic)
+        return 0;
+    size_t nx = r->nx, ny = r->ny;
+    r->nin = malloc(nx * ny * (size_t)K);
+    if (!r->nin)
+        return -1;
+    for (size_t j = 0; j < ny; j++)
+        for (size_t i = 0; i < nx; i++)
+            for (int k = 0; k < K; k++) {
+                /* the first step off the grid (u, v run straight: once off, off for good) */
+                int lo = 0, hi = nt;
+                while (lo < hi) {
+                    int m = (lo + hi) / 2;
+                    double u = i + r->ms[m] * r->mx[k], v = j + r->ms[m] * r->my[k];
+                    if (u < 0 || v < 0 || u > nx - 1.0 || v > ny - 1.0)
+                        hi = m;
+                    else
+                        lo = m + 1;
+                }
+                r->nin[(j * nx + i) * (size_t)K + (size_t)k] = (unsigned char)lo;
+            }
+    return 0;
+}
 
 relief *relief_create(size_t nx, size_t ny, double dx, double dy, int ss, const relief_opts *o,
                       char *err, size_t errlen)
@@ -76,6 +152,11 @@ relief *relief_create(size_t nx, size_t ny, double dx, double dy, int ss, const 
         r->mx[k] = r->lx[k] / norm * r->mstep / cx;
         r->my[k] = r->ly[k] / norm * r->mstep / cy;
     }
+    if (march_tables(r)) {
+        snprintf(err, errlen, "top view: out of memory for a %zu x %zu shading grid", r->w, r->h);
+        relief_destroy(r);
+        return NULL;
+    }
     r->gx = malloc(nx * ny * sizeof(float));
     r->gy = malloc(nx * ny * sizeof(float));
     r->tmp = malloc(nx * ny * sizeof(float));
@@ -108,6 +189,9 @@ void relief_destroy(relief *r)
     free(r->col);
     free(r->fcol);
     free(r->pad);
+    free(r->mat);
+    free(r->ms);
+    free(r->nin);
     free(r);
 }
 
@@ -192,7 +276,7 @@ static double p_lerp(const relief *r, double u, double v)
 {
     long i = ifloor(u), j = ifloor(v), pn = (long)r->nx + 2 * r->pw;
     double fu = u - i, fv = v - j;
-    const float *a = r->pad + (j + r->pw) * pn + (i + r->pw), *b = a + pn;
+    const double *a = r->pad + (j + r->pw) * pn + (i + r->pw), *b = a + pn;
     return (1 - fv) * ((1 - fu) * a[0] + fu * a[1]) + fv * ((1 - fu) * b[0] + fu * b[1]);
 }
 
@@ -205,7 +289,6 @@ static double p_lerp(const relief *r, double u, double v)
  * where a cell moves the horizon angle little. Shadows are smooth at the
  * cell scale, so they are computed on the input grid and interpolated. */
 #define SOFT (SOFT_DEG * DEG)
-#define PAD_MAX 256 /* longest march (cells) the padded copy serves */
 
 
 /* The padded copy of gin for this frame's marches, border W = the longest
@@ -221,7 +304,7 @@ static void make_pad(relief *r, double hmax)
     long pn = (long)r->nx + 2 * W, pm = (long)r->ny + 2 * W;
     r->pw = 0;
     if ((size_t)(pn * pm) > r->pad_cap) {
-        float *p = realloc(r->pad, (size_t)(pn * pm) * sizeof(float));
+        double *p = realloc(r->pad, (size_t)(pn * pm) * sizeof(double));
         if (!p)
             return; /* the march still works, with the wrapping reads */
         r->pad = p;
@@ -231,6 +314,8 @@ static void make_pad(relief *r, double hmax)
         for (long i = 0; i < pn; i++)
             r->pad[j * pn + i] = g_at(r, i - W, j - W);
     r->pw = W;
+    for (int q = 0; q < r->o.lights * r->nt; q++)
+        r->mat[q].off = r->mat[q].dj * pn + r->mat[q].di;
 }
 
 /* S from the horizon slope: 1 below e - SOFT/2, 0 above e + SOFT/2. */
@@ -243,7 +328,9 @@ static float shade_of(const relief *r, double thor)
 }
 
 /* The march, as written first: reads wrapped or clamped (g_lerp) past the
- * padded copy, and the edge of a clamped grid ends it. */
+ * padded copy, and the edge of a clamped grid ends it. Only marches longer
+ * than the padded copy serves (or all, if it could not be allocated) come
+ * here; lit is the same march, faster. */
 static float lit_general(const relief *r, long i, long j, int k, double hmax)
 {
     double step = r->mstep, ux = r->mx[k], uy = r->my[k];
@@ -273,62 +360,74 @@ static float lit_general(const relief *r, long i, long j, int k, double hmax)
     return shade_of(r, thor);
 }
 
-/* The march of a periodic box inside the padded copy (the top view's usual
- * case, ~1e6 steps a frame at 1e5 grains, ~10 ns each): the same steps and
- * ends as lit_general, without a branch on the horizon, which is new at
- * random (half the steps). The horizon is kept as its rise and run (rb /
- * sb), compared crosswise (runs > 0) and divided once at the end, so no
- * division sits in the loop's chain either; the ends compare crosswise
- * too. The shadows are the same (the pictures came out byte-identical);
- * the march takes ~15% less time. */
-static float lit(const relief *r, long i, long j, int k, double hmax)
+/* The march inside the padded copy (the top view's usual case, ~1e6 steps
+ * a frame at 1e5 grains), periodic or clamped: the same steps and ends as
+ * lit_general. Where each step samples comes from march_tables (the same
+ * cells and weights as p_lerp's, to rounding of the fractions: ~1e-16),
+ * and on a clamped grid the march ends after the nin steps that stay on
+ * it, as lit_general's does where it leaves the grid. The horizon is the
+ * running maximum of the samples' slopes t = rise / run, each a product
+ * with the tabled 1 / run (an ulp from the quotient at most): the loop
+ * carries only that max from step to step. Keeping the horizon as a rise
+ * and a run compared crosswise (no division, as before) chained a multiply,
+ * a compare and two selects, ~10 cycles a step. h0 and smax = (hmax - h0) /
+ * (tlow step) are the cell's, the same for its K marches. Measured
+ * (1e5 grains, 112^2 cells, 12 lights): the march 8.9 -> 3.7 ms a frame,
+ * pictures byte-identical. */
+static float lit(const relief *r, long i, long j, int k, double hmax, double h0, double smax)
 {
-    double step = r->mstep, h0 = g_at(r, i, j), hd = hmax - h0;
-    double smax = hd / (r->tlow * step);
-    if (!r->o.periodic || !(smax <= r->pw - 2.0))
+    if (!(smax <= r->pw - 2.0))
         return lit_general(r, i, j, k, hmax);
-    double ux = r->mx[k], uy = r->my[k], tlow = r->tlow, thigh = r->thigh;
-    double rb = -INFINITY, sb = 1.0;
-    for (long si = 1; (double)si <= smax; si += 1 + si / 16) {
-        double s = (double)si, run = s * step;
-        double rise = p_lerp(r, i + s * ux, j + s * uy) - h0;
-        int up = rise * sb > rb * run;
-        rb = up ? rise : rb;
-        sb = up ? run : sb;
-        if (rb >= thigh * sb) /* S = 0 */
+    const march_at *at = r->mat + (size_t)k * (size_t)r->nt;
+    const double *ms = r->ms, *minv = r->minv, *mnext = r->mnext;
+    long pn = (long)r->nx + 2 * r->pw;
+    int nend = r->nin ? r->nin[((size_t)j * r->nx + (size_t)i) * (size_t)r->o.lights + (size_t)k]
+                      : r->nt;
+    const double *p0 = r->pad + (j + r->pw) * pn + (i + r->pw);
+    double tlow = r->tlow, thigh = r->thigh, hd = hmax - h0, thor = -INFINITY;
+    for (int n = 0; n < nend && ms[n] <= smax; n++) {
+        const double *a = p0 + at[n].off, *b = a + pn;
+        double fu = at[n].fu, gu = at[n].gu;
+        double rise = (at[n].gv * (gu * a[0] + fu * a[1]) + at[n].fv * (gu * b[0] + fu * b[1])) - h0;
+        double t = rise * minv[n]; /* the slope of this sample */
+        thor = t > thor ? t : thor;
+        if (thor >= thigh) /* S = 0 */
             return 0.0f;
         /* past where the horizon ray clears hmax: nothing can raise it */
-        if (rb > tlow * sb && (double)(si + 1 + si / 16) * step * rb > hd * sb)
+        if (thor > tlow && mnext[n] * thor > hd)
             break;
     }
-    return shade_of(r, rb == -INFINITY ? -INFINITY : rb / sb);
+    return shade_of(r, thor);
 }
 
+/* S_k of every input cell and light, and the three sums shade_row
+ * interpolates where every light faces the slope. Cell by cell, its K
+ * lights together: the march's start, its length bound and the sums are
+ * the cell's. */
 static void shadow_maps(relief *r)
 {
     double hmax = -INFINITY;
-    size_t n = r->nx * r->ny;
+    size_t n = r->nx * r->ny, K = (size_t)r->o.lights;
     for (size_t c = 0; c < n; c++)
         hmax = r->gin[c] > hmax ? r->gin[c] : hmax;
     make_pad(r, hmax);
-    for (int k = 0; k < r->o.lights; k++)
-        for (size_t j = 0; j < r->ny; j++)
-            for (size_t i = 0; i < r->nx; i++)
-                r->shadow[(j * r->nx + i) * (size_t)r->o.lights + (size_t)k] =
-                    lit(r, (long)i, (long)j, k, hmax);
-    /* the three sums shade_row interpolates where every light faces the slope */
-    for (size_t c = 0; c < n; c++) {
-        const float *sk = r->shadow + c * (size_t)r->o.lights;
-        double a = 0.0, bx = 0.0, by = 0.0;
-        for (int k = 0; k < r->o.lights; k++) {
-            a += sk[k];
-            bx += r->lx[k] * sk[k];
-            by += r->ly[k] * sk[k];
+    double step = r->mstep;
+    for (size_t j = 0; j < r->ny; j++)
+        for (size_t i = 0; i < r->nx; i++) {
+            size_t c = j * r->nx + i;
+            double h0 = r->gin[c], smax = (hmax - h0) / (r->tlow * step);
+            float *sk = r->shadow + c * K;
+            double a = 0.0, bx = 0.0, by = 0.0;
+            for (size_t k = 0; k < K; k++) {
+                sk[k] = lit(r, (long)i, (long)j, (int)k, hmax, h0, smax);
+                a += sk[k];
+                bx += r->lx[k] * sk[k];
+                by += r->ly[k] * sk[k];
+            }
+            r->mom[3 * c] = a;
+            r->mom[3 * c + 1] = bx;
+            r->mom[3 * c + 2] = by;
         }
-        r->mom[3 * c] = a;
-        r->mom[3 * c + 1] = bx;
-        r->mom[3 * c + 2] = by;
-    }
 }
 
 /* Input cells either side of shading index i along an axis of n input
@@ -386,11 +485,21 @@ static void shade_row(const relief *r, long j, const unsigned char *outside, flo
         if (!(g2 < r->gentle2)) {
             const float *s00 = r->shadow + c00 * K, *s01 = r->shadow + c01 * K,
                         *s10 = r->shadow + c10 * K, *s11 = r->shadow + c11 * K;
+            /* every light's term, 0 for those facing the slope, in a loop
+             * without a branch (the compiler vectorizes it), then taken out
+             * in k order: the same sum as testing each light, whose branch
+             * on n . l_k < 0 went either way (~3 of 12 lights turn away at
+             * a steep point; the misses cost ~1 ms of the ~4 ms shading of
+             * 448^2 points at 1e5 grains) */
+            double t[MAX_LIGHTS];
+            const double *lx = r->lx, *ly = r->ly, lz = r->lz;
             for (long k = 0; k < K; k++) {
-                double ndl = -hx * r->lx[k] - hy * r->ly[k] + r->lz;
-                if (ndl < 0.0)
-                    sum -= ndl * (w00 * s00[k] + w01 * s01[k] + w10 * s10[k] + w11 * s11[k]);
+                double ndl = -hx * lx[k] - hy * ly[k] + lz;
+                double neg = ndl < 0.0 ? ndl : 0.0;
+                t[k] = neg * (w00 * s00[k] + w01 * s01[k] + w10 * s10[k] + w11 * s11[k]);
             }
+            for (long k = 0; k < K; k++)
+                sum -= t[k];
         }
         out[i] = (float)(sum / (nn * r->o.lights * r->lz));
     }
