@@ -554,24 +554,92 @@ static tap tap_at(double u, size_t n)
     return t;
 }
 
-/* Bilinear value of grid g between taps a (x) and b (y); a NaN neighbour
- * makes it fall back to the nearest cell (no smearing of the cylinder edge
- * or of empty columns). */
-static double grid_sample(const float *g, size_t nx, tap a, tap b)
+/* Bilinear value of grid g between taps a (x) and b (y). Where some of the
+ * four cells are empty (NaN: outside the cylinder, an empty column) the
+ * weights of the others are renormalised: the value does not smear into
+ * the empty cells, and the picture's edge follows the pixels (clipped by
+ * draw_grid's circle) rather than a staircase of whole cells. NaN when all
+ * four are empty. */
+static double grid_sample(const float *g, size_t nx, size_t ny, tap a, tap b)
 {
     const float *r0 = g + b.c0 * (long)nx, *r1 = g + b.c1 * (long)nx;
     double p = r0[a.c0], q = r0[a.c1], c = r1[a.c0], d = r1[a.c1];
-    if (isnan(p) || isnan(q) || isnan(c) || isnan(d))
-        return (b.f < 0.5 ? r0 : r1)[a.f < 0.5 ? a.c0 : a.c1];
     double fu = a.f, fv = b.f;
+    if (isnan(p) || isnan(q) || isnan(c) || isnan(d)) {
+        double w[4] = {(1 - fv) * (1 - fu), (1 - fv) * fu, fv * (1 - fu), fv * fu};
+        double v4[4] = {p, q, c, d}, sw = 0, sv = 0;
+        for (int k = 0; k < 4; k++)
+            if (!isnan(v4[k])) {
+                sw += w[k];
+                sv += w[k] * v4[k];
+            }
+        if (sw > 0.0)
+            return sv / sw;
+        /* All four empty: a pixel inside the wall but beyond the outermost
+         * cell centres. The nearest filled cell of the ring around them
+         * (rim pixels only), so that the wall, not the cell staircase, is
+         * the picture's edge. */
+        double best = HUGE_VAL, val = NAN, u = a.c0 + fu, t = b.c0 + fv;
+        for (long j = b.c0 - 1; j <= b.c0 + 2; j++)
+            for (long i = a.c0 - 1; i <= a.c0 + 2; i++) {
+                if (i < 0 || j < 0 || i >= (long)nx || j >= (long)ny)
+                    continue;
+                double x = g[j * (long)nx + i], d2 = (i - u) * (i - u) + (j - t) * (j - t);
+                if (!isnan(x) && d2 < best) {
+                    best = d2;
+                    val = x;
+                }
+            }
+        return val;
+    }
     return (1 - fv) * ((1 - fu) * p + fu * q) + fv * ((1 - fu) * c + fu * d);
+}
+
+/* The cylinder's wall in panel pixels (an ellipse when the panel is not
+ * square): pixels outside it are background whatever the cells there hold.
+ * rx <= 0: no wall (a periodic box). */
+typedef struct wall_clip {
+    double cx, cy, rx, ry;
+} wall_clip;
+
+static wall_clip wall_of(const view *v, const int r[4])
+{
+    wall_clip w = {0, 0, 0, 0};
+    if (!v->info.cylinder)
+        return w;
+    double ex = v->nx * v->cell[0], ey = v->ny * v->cell[1], R = 0.5 * v->info.lx;
+    w.cx = r[0] + (0.0 - v->origin[0]) / ex * r[2];
+    w.cy = r[1] + r[3] - (0.0 - v->origin[1]) / ey * r[3]; /* +y up */
+    w.rx = R / ex * r[2];
+    w.ry = R / ey * r[3];
+    return w;
+}
+
+/* The pixels [*xl, *xr) of row y whose centres lie inside the wall (all of
+ * [x0, x1) without one); *xl >= *xr when none. One sqrt a row. */
+static void wall_span(const wall_clip *w, int y, int x0, int x1, int *xl, int *xr)
+{
+    *xl = x0;
+    *xr = x1;
+    if (!w || w->rx <= 0.0)
+        return;
+    double t = (y + 0.5 - w->cy) / w->ry;
+    if (t * t >= 1.0) {
+        *xl = *xr = x0;
+        return;
+    }
+    double hw = w->rx * sqrt(1.0 - t * t);
+    /* x + 0.5 in [cx - hw, cx + hw] */
+    double a = ceil(w->cx - hw - 0.5), b = floor(w->cx + hw - 0.5) + 1.0;
+    *xl = a > x0 ? (a < x1 ? (int)a : x1) : x0;
+    *xr = b < x1 ? (b > x0 ? (int)b : x0) : x1;
 }
 
 /* Grid g ([ny][nx], row 0 at the lowest y) into rectangle r, +y up. The
  * column taps are the same on every row: worked out once per call (a
  * 1024-pixel panel is a million samples a frame). */
 static void draw_grid(image *dst, const int r[4], const float *g, size_t nx, size_t ny,
-                      const cmap *m)
+                      const cmap *m, const wall_clip *wall)
 {
     uint32_t *px = image_pixels(dst);
     ptrdiff_t st = image_stride(dst);
@@ -595,7 +663,7 @@ static void draw_grid(image *dst, const int r[4], const float *g, size_t nx, siz
             continue;
         }
         tap b = tap_at((r[1] + r[3] - (y + 0.5)) / r[3] * (double)ny, ny);
-        if (cols && !nan_cells) {
+        if (cols && !nan_cells && !(wall && wall->rx > 0.0)) {
             /* grid_sample without its four NaN tests a pixel, which no
              * cell of this grid needs: the same arithmetic */
             const float *r0 = g + b.c0 * (long)nx, *r1 = g + b.c1 * (long)nx;
@@ -608,10 +676,13 @@ static void draw_grid(image *dst, const int r[4], const float *g, size_t nx, siz
             }
             continue;
         }
+        int xl, xr;
+        wall_span(wall, y, x0, x1, &xl, &xr);
         for (int x = x0; x < x1; x++)
-            row[x] = cols ? cmap_rgb(m, grid_sample(g, nx, cols[x - x0], b))
-                          : cmap_rgb(m, grid_sample(g, nx, tap_at((x + 0.5 - r[0]) / r[2] *
-                                                                  (double)nx, nx), b));
+            row[x] = x < xl || x >= xr ? CMAP_NODATA
+                     : cols ? cmap_rgb(m, grid_sample(g, nx, ny, cols[x - x0], b))
+                            : cmap_rgb(m, grid_sample(g, nx, ny, tap_at((x + 0.5 - r[0]) / r[2] *
+                                                                        (double)nx, nx), b));
     }
     free(cols);
 }
@@ -621,7 +692,8 @@ static void draw_top(view *v, const simfile_frame *fr, image *dst, const int r[4
     relief_shade(v->rel, field_of(v, fr, FIELDS_SURFACE_HEIGHT), v->outside, v->shade);
     size_t w, h;
     relief_size(v->rel, &w, &h);
-    draw_grid(dst, r, v->shade, w, h, &v->map[0]);
+    wall_clip wall = wall_of(v, r);
+    draw_grid(dst, r, v->shade, w, h, &v->map[0], &wall);
 }
 
 static void draw_momentum(view *v, const simfile_frame *fr, image *dst, const int r[4])
@@ -629,8 +701,9 @@ static void draw_momentum(view *v, const simfile_frame *fr, image *dst, const in
     int hw = momentum_half(r[2]);
     int a[4] = {r[0], r[1], hw, r[3]}, b[4] = {r[0] + r[2] - hw, r[1], hw, r[3]};
     image_fill(dst, r[0] + hw, r[1], b[0] - (r[0] + hw), r[3], PANEL_BG); /* the gap */
-    draw_grid(dst, a, field_of(v, fr, FIELDS_MOMENTUM_H), v->nx, v->ny, &v->map[0]);
-    draw_grid(dst, b, field_of(v, fr, FIELDS_MOMENTUM_Z), v->nx, v->ny, &v->map[1]);
+    wall_clip wa = wall_of(v, a), wb = wall_of(v, b);
+    draw_grid(dst, a, field_of(v, fr, FIELDS_MOMENTUM_H), v->nx, v->ny, &v->map[0], &wa);
+    draw_grid(dst, b, field_of(v, fr, FIELDS_MOMENTUM_Z), v->nx, v->ny, &v->map[1], &wb);
 }
 
 /* The strip's rows: one per movie frame, at most HIST_MAX (then a row
@@ -752,9 +825,11 @@ int view_draw(view *v, const simfile_frame *fr, size_t k, image *dst, int x, int
     v->pps = pixels_per_sigma(v, r[2]);
     switch (v->kind) {
     case FIELDS_VIEW_TOP: draw_top(v, fr, dst, r); return 0;
-    case FIELDS_VIEW_HEIGHT:
-        draw_grid(dst, r, field_of(v, fr, FIELDS_MEAN_HEIGHT), v->nx, v->ny, &v->map[0]);
+    case FIELDS_VIEW_HEIGHT: {
+        wall_clip wall = wall_of(v, r);
+        draw_grid(dst, r, field_of(v, fr, FIELDS_MEAN_HEIGHT), v->nx, v->ny, &v->map[0], &wall);
         return 0;
+    }
     case FIELDS_VIEW_MOMENTUM: draw_momentum(v, fr, dst, r); return 0;
     case FIELDS_VIEW_SPACETIME: draw_spacetime(v, fr, k, dst, r); return 0;
     default: return draw_side(v, fr, dst, r, err, errlen);

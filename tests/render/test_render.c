@@ -514,6 +514,50 @@ static void test_cylinder_top_from_particles(void **st)
     image_destroy(im);
 }
 
+/* A cylinder's height view ends at its wall, not at the staircase of cells
+ * whose centres lie inside it: a uniform field (2 in range 0:3, grey 170)
+ * in a D = 20 cylinder drawn at 10 px per sigma. Every pixel centre within
+ * 9.95 sigma of the axis is grey 170 (also those beyond the outermost cell
+ * centres, at up to 9.3 sigma on the diagonals), every one beyond 10.05 is
+ * background; 0.05 sigma (half a pixel) either side of the wall is the
+ * pixel's own size. */
+static void test_cylinder_wall_edge(void **st)
+{
+    (void)st;
+    mksim_spec s = {.dimension = 3, .cylinder = 1, .lx = 20, .ly = 20, .cell = 1,
+                    .fields = FIELDS_VIEW_HEIGHT, .gamma = 7, .fstar = 0.85, .depth = 8,
+                    .period = 3.3};
+    size_t nx, ny;
+    mksim_grid(&s, &nx, &ny);
+    assert_int_equal(nx, 20);
+    float g[400];
+    for (size_t j = 0; j < ny; j++)
+        for (size_t i = 0; i < nx; i++) {
+            double x = -10 + (i + 0.5), y = -10 + (j + 0.5);
+            g[j * nx + i] = x * x + y * y > 100 ? NAN : 2.0f;
+        }
+    write_field_file("t_cylwall.h5", &s, FIELDS_MEAN_HEIGHT, g);
+    view_opts o;
+    view_opts_default(&o);
+    o.has_range = 1;
+    o.lo = 0;
+    o.hi = 3;
+    image *im = image_create(200, 200, err, sizeof err);
+    draw_one("t_cylwall.h5", FIELDS_VIEW_HEIGHT, &o, NULL, im);
+    int inside_bad = 0, outside_bad = 0;
+    for (int y = 0; y < 200; y++)
+        for (int x = 0; x < 200; x++) {
+            double u = (x + 0.5 - 100) / 10, v = (y + 0.5 - 100) / 10, r = sqrt(u * u + v * v);
+            uint32_t c = px_at(im, x, y);
+            inside_bad += r < 9.95 && c != IMAGE_RGB(170, 170, 170);
+            outside_bad += r > 10.05 && c != CMAP_NODATA;
+        }
+    assert_int_equal(inside_bad, 0);
+    assert_int_equal(outside_bad, 0);
+    pngio_write("t_cylwall.png", im, err, sizeof err);
+    image_destroy(im);
+}
+
 static int gl_setup(void **st)
 {
     glctx *gl = glctx_create(64, 64, err, sizeof err);
@@ -546,6 +590,7 @@ int main(void)
         cmocka_unit_test(test_reflectance_slopes),
         cmocka_unit_test(test_reflectance_hexagons),
         cmocka_unit_test(test_cylinder_top_from_particles),
+        cmocka_unit_test(test_cylinder_wall_edge),
         cmocka_unit_test(test_mp4_readback),
         cmocka_unit_test(test_png_readback),
     };
