@@ -916,8 +916,9 @@ static int cmd_landings(sfile *f, const opts *o)
                 ns[0] ? js[0] / ns[0] : NAN, ns[1] ? js[1] / ns[1] : NAN, v);
     }
     free(hit);
-    summary("verdict: %d of %d windows pushed every other cycle (f/4, n = 2), %d every cycle, "
-            "%d every third cycle (f/3 flat or f/6, n = 3)", n_alt, a.nw, n_every, n_third);
+    summary("verdict: %d of %d windows pushed every other cycle (f/2 flat or f/4, n = 2), %d every "
+            "cycle (f/2 waves, n = 1), %d every third cycle (f/3 flat or f/6, n = 3)", n_alt, a.nw,
+            n_every, n_third);
     /* Plate collisions per grain per cycle (stored cumulative event count): the
      * cost driver of the event-driven run (DESIGN.md s.4), not a landing test. */
     const double *ev = sfile_plate_events(f);

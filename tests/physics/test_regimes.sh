@@ -37,7 +37,7 @@ regime() {
     fi
     "$GSTAT" "$work/$name.h5" landings --from "$from" -o /dev/null > "$work/$name.txt" 2>&1
     v=$(grep 'verdict:' "$work/$name.txt")
-    # "verdict: A of 8 windows pushed every other cycle (...), B every cycle, C every third cycle (...)"
+    # "verdict: A of 8 windows pushed every other cycle (...), B every cycle (...), C every third cycle (...)"
     a=$(echo "$v" | sed -n 's/.*verdict: \([0-9]*\) of .*/\1/p')
     b=$(echo "$v" | sed -n 's/.* \([0-9]*\) every cycle.*/\1/p')
     c=$(echo "$v" | sed -n 's/.* \([0-9]*\) every third cycle.*/\1/p')
