@@ -460,7 +460,13 @@ static void draw_arrow(cairo_t *cr, const arrow *a, const frame *f)
     cairo_fill(cr);
     if (a->text) {
         cairo_set_font_size(cr, 13.0);
-        text_at(cr, a->text, x, top - 4.0, 0.5, 1.0);
+        /* Centred over the arrow, but kept inside the plot area: an arrow
+         * near an edge (a small-k peak at the left) must not lose its label. */
+        cairo_text_extents_t e;
+        cairo_text_extents(cr, a->text, &e);
+        double tx = x, lo = f->x0 + 2.0 + 0.5 * e.x_advance, hi = f->x0 + f->w - 2.0 - 0.5 * e.x_advance;
+        tx = tx < lo ? lo : tx > hi ? hi : tx;
+        text_at(cr, a->text, tx, top - 4.0, 0.5, 1.0);
     }
 }
 
