@@ -1248,6 +1248,8 @@ static int cmd_table(const opts *o)
                   k ? PLOT_DASHED : PLOT_SOLID), names[yi[k]]);
         plot_scatter(p, 0, x, y + k * TABLE_ROWS, n, plot_style_marker(c[0], c[1], c[2], 4), NULL);
     }
+    if (ny == 1) /* the y label names the one column; a legend would only hide points */
+        plot_legend(p, 0, PLOT_NO_LEGEND);
     if (plot_write_png(p, o->plot, err, sizeof err)) rc = failure(err);
     plot_destroy(p);
     free(x);
