@@ -61,6 +61,20 @@ static void draw_one(const char *path, int kind, const view_opts *o, glctx *gl, 
     simfile_close(sf);
 }
 
+/* The height view of a fields file, 200 x 200 px, colour range lo:hi. */
+static image *draw_height_200(const char *path, double lo, double hi)
+{
+    view_opts o;
+    view_opts_default(&o);
+    o.has_range = 1;
+    o.lo = lo;
+    o.hi = hi;
+    image *im = image_create(200, 200, err, sizeof err);
+    assert_non_null(im);
+    draw_one(path, FIELDS_VIEW_HEIGHT, &o, NULL, im);
+    return im;
+}
+
 static uint32_t px_at(image *im, int x, int y) { return image_pixels(im)[y * image_stride(im) + x]; }
 
 /* Four quadrants of mean height 0, 1, 2, 3 with --range 0:3 give the grey
@@ -75,13 +89,7 @@ static void test_height_grey_levels(void **st)
         for (int i = 0; i < 20; i++)
             g[j * 20 + i] = (float)((i >= 10) + 2 * (j >= 10));
     write_field_file("t_height.h5", &s, FIELDS_MEAN_HEIGHT, g);
-    view_opts o;
-    view_opts_default(&o);
-    o.has_range = 1;
-    o.lo = 0;
-    o.hi = 3;
-    image *im = image_create(200, 200, err, sizeof err);
-    draw_one("t_height.h5", FIELDS_VIEW_HEIGHT, &o, NULL, im);
+    image *im = draw_height_200("t_height.h5", 0, 3);
     assert_int_equal(px_at(im, 50, 150), IMAGE_RGB(0, 0, 0));       /* i < 10, j < 10 */
     assert_int_equal(px_at(im, 150, 150), IMAGE_RGB(85, 85, 85));   /* i >= 10 */
     assert_int_equal(px_at(im, 50, 50), IMAGE_RGB(170, 170, 170));  /* j >= 10: top */
@@ -537,13 +545,7 @@ static void test_cylinder_wall_edge(void **st)
             g[j * nx + i] = x * x + y * y > 100 ? NAN : 2.0f;
         }
     write_field_file("t_cylwall.h5", &s, FIELDS_MEAN_HEIGHT, g);
-    view_opts o;
-    view_opts_default(&o);
-    o.has_range = 1;
-    o.lo = 0;
-    o.hi = 3;
-    image *im = image_create(200, 200, err, sizeof err);
-    draw_one("t_cylwall.h5", FIELDS_VIEW_HEIGHT, &o, NULL, im);
+    image *im = draw_height_200("t_cylwall.h5", 0, 3);
     int inside_bad = 0, outside_bad = 0;
     for (int y = 0; y < 200; y++)
         for (int x = 0; x < 200; x++) {
