@@ -104,6 +104,18 @@ double drive_end(const drive *d) { return d->t_end; }
 double drive_amax(const drive *d) { return d->amax_acc; }
 double drive_zmin(const drive *d) { return d->zmin; }
 
+double drive_amax_between(const drive *d, double t0, double t1)
+{
+    if (d->still)
+        return 0.0;
+    if (!(t1 - t0 < 8.0 * d->T)) /* long or endless window: not worth the walk */
+        return d->amax_acc;
+    double m = 0.0;
+    for (int64_t k = cycle_of(d, t0), k1 = cycle_of(d, t1); k <= k1; k++)
+        m = fmax(m, d->gam[k]); /* A_k omega^2 = Gamma_k g, g = 1 */
+    return m;
+}
+
 double drive_gamma(const drive *d, double t) { return d->still ? 0.0 : d->gam[cycle_of(d, t)]; }
 double drive_amp(const drive *d, double t) { return d->still ? 0.0 : d->amp[cycle_of(d, t)]; }
 

@@ -28,6 +28,11 @@ void drive_zv(const drive *d, double t, double *z, double *v);
 double drive_a(const drive *d, double t);
 /* Bound on |plate acceleration| over the whole run: g * Gamma_max. */
 double drive_amax(const drive *d);
+/* The same bound over the cycles that [t0, t1] touches: g * max Gamma_k
+ * (0 over a still plate). Searches over a short window use it, so that the
+ * settling cycles and the low part of a ramp are not searched with the
+ * run's largest acceleration. */
+double drive_amax_between(const drive *d, double t0, double t1);
 /* Lowest plate position over the run: -A_max. */
 double drive_zmin(const drive *d);
 /* Next cycle boundary strictly after t at which A changes; HUGE_VAL if none. */

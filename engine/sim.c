@@ -230,6 +230,58 @@ static double kink_drive(void *c, double t)
 
 /* ---------- prediction ---------- */
 
+/* First time in [now, t1] at which rider q (z = A_k sin(w t) + a, A_k the
+ * amplitude of cycle k) crosses the horizontal face zb going up (dir = +1)
+ * or down (-1); HUGE_VAL if not. The crossings solve sin(w t) = (zb - a)/A_k:
+ * rising at phase asin(y), falling at pi - asin(y), mod 2 pi. The analytic
+ * time only tells where to start the guaranteed search (a few steps from
+ * just before the root instead of dozens across the cycle), so the root it
+ * returns obeys the same acceptance rule as every other event; near a
+ * tangent (|y| ~ 1), where asin loses its accuracy, the search runs from the
+ * start of the constant-amplitude stretch. */
+static double rider_face_time(sim *s, const grain *q, double zb, int dir, double t1)
+{
+    gapctx x = {.s = s, .a = q, .zb = zb, .dir = dir};
+    pred_root_opts o = s->ropt;
+    o.tol = 0.0;
+    double w = drive_omega(s->dr), T = drive_period(s->dr);
+    double margin = 1e-7 * T; /* >> the rounding of asin and of w t at t ~ 1e6 T */
+    double t = s->now;
+    while (t <= t1) {
+        double tk = fmin(drive_next_change(s->dr, t), t1); /* A constant on [t, tk] */
+        double A = drive_amp(s->dr, t);
+        double y = A > 0.0 ? (zb - q->r[2]) / A : HUGE_VAL;
+        o.M = A * w * w; /* |z''| on this stretch */
+        double start = HUGE_VAL;
+        if (fabs(y) < 1.0 - 1e-6) {
+            double ph = dir > 0 ? asin(y) : M_PI - asin(y);
+            /* the first crossing at or after t - margin */
+            double m = ceil((w * (t - margin) - ph) / (2.0 * M_PI));
+            start = fmax(t, (ph + 2.0 * M_PI * m) / w - margin);
+        } else if (fabs(y) <= 1.0 + 1e-6) {
+            start = t;
+        }
+        /* The search checks "crossing now" at its first step: do that at t
+         * also when the analytic start lies later. */
+        if (start > t && start <= tk) {
+            double f, fp;
+            gap_rider_z(&x, t, &f, &fp);
+            s->cnt.root_iters++;
+            if (f <= o.tol && fp < -PRED_VTOL)
+                return t;
+        }
+        if (start <= tk) {
+            double r = pred_first_root(gap_rider_z, kink_drive, &x, start, tk, &o, &s->cnt.root_iters);
+            if (r <= tk)
+                return r;
+        }
+        if (tk >= t1)
+            break;
+        t = tk;
+    }
+    return HUGE_VAL;
+}
+
 static double predict_cell(sim *s, int i, event *e)
 {
     const grain *q = &s->p[i];
@@ -259,26 +311,16 @@ static double predict_cell(sim *s, int i, event *e)
         } else {
             /* Rider: z = z_p + a oscillates within [zmin + a, -zmin + a]. */
             double zlo = drive_zmin(s->dr) + q->r[2], zhi = -drive_zmin(s->dr) + q->r[2];
-            gapctx x = {.s = s, .a = q};
-            pred_root_opts o = s->ropt;
-            o.M = drive_amax(s->dr);
-            o.tol = 0.0;
             double horizon = fmin(COLD(s, q)->toff, s->now + 2.0 * drive_period(s->dr));
             if (isfinite(hi) && zhi >= hi) {
-                x.zb = hi;
-                x.dir = 1;
-                double tu = pred_first_root(gap_rider_z, kink_drive, &x, s->now, horizon, &o,
-                                            &s->cnt.root_iters) - s->now;
+                double tu = rider_face_time(s, q, hi, 1, horizon) - s->now;
                 if (tu < t) {
                     t = tu;
                     dir = 1;
                 }
             }
             if (isfinite(lo) && zlo <= lo) {
-                x.zb = lo;
-                x.dir = -1;
-                double td = pred_first_root(gap_rider_z, kink_drive, &x, s->now, horizon, &o,
-                                            &s->cnt.root_iters) - s->now;
+                double td = rider_face_time(s, q, lo, -1, horizon) - s->now;
                 if (td < t) {
                     t = td;
                     dir = -1;
@@ -310,7 +352,8 @@ static double predict_plate(sim *s, int i, double horizon)
     if (t0 > horizon)
         return HUGE_VAL;
     pred_root_opts o = s->ropt;
-    o.M = s->M_ride;
+    /* f'' = -g - a_p(t): bounded by g + max |a_p| over the window */
+    o.M = s->g + drive_amax_between(s->dr, t0, horizon);
     return pred_first_root(gap_plate, kink_drive, &x, t0, horizon, &o, &s->cnt.root_iters);
 }
 
@@ -341,11 +384,14 @@ static double predict_pair(sim *s, int i, int j, double horizon)
     /* The bound needs a continuous velocity: where the plate's amplitude
      * changes within the window (its velocity jumps), only the search decides. */
     double vmax = sqrt(dv[0] * dv[0] + dv[1] * dv[1] + dv[2] * dv[2]);
-    if (drive_next_change(s->dr, s->now) > s->now + T && gap > vmax * T + 0.5 * s->M_ride * T * T)
+    /* |d''| <= g + |a_p|: the free grain falls, the rider moves with the
+     * plate (the curvature term of |d|'' is >= 0 and cannot close the gap) */
+    double M = s->g + drive_amax_between(s->dr, s->now, s->now + T);
+    if (drive_next_change(s->dr, s->now) > s->now + T && gap > vmax * T + 0.5 * M * T * T)
         return HUGE_VAL;
     gapctx x = {.s = s, .a = a, .b = b};
     pred_root_opts o = s->ropt;
-    o.M = s->M_ride;
+    o.M = M;
     return pred_first_root(gap_pair, kink_drive, &x, s->now, s->now + T, &o, &s->cnt.root_iters);
 }
 
@@ -431,8 +477,13 @@ static void predict(sim *s, int i)
             double t;
             if (b->state == q->state)
                 t = scan_pair(s, q, b, sh);
-            else
-                t = predict_pair(s, i, j, fmax(e.t, s->ev[j].t));
+            else /* rider and free grain: a root search, so bound it. A meeting
+                  * after j's own next event is found again when j re-predicts
+                  * then (every event, stale ones too, ends in predict(j)), and
+                  * one after i's best so far does not matter to i: search only
+                  * up to the earlier of the two (the cheap reject then holds
+                  * for most neighbours). */
+                t = predict_pair(s, i, j, fmin(e.t, s->ev[j].t));
             if (t < e.t) {
                 e.t = t;
                 e.type = EV_PAIR;

@@ -124,11 +124,14 @@ static int bench_layer(int argc, char **argv)
     size_t N = sim_count(s);
     printf("layer scene=%s N=%zu cycles=%g cpu_s=%.3f cpu_s_per_cycle=%.4g collisions=%llu "
            "collisions_per_cpu_s=%.4g collisions_per_grain_per_cycle=%.3g rest=%llu tc_elastic=%llu "
-           "bytes_per_grain=%.0f\n",
+           "bytes_per_grain=%.0f root_iters_per_collision=%.3g stale_per_collision=%.3g cells_per_collision=%.3g\n",
            argv[2], N, sc.cycles, el, el / sc.cycles, (unsigned long long)col, (double)col / el,
            (double)col / (double)N / sc.cycles, (unsigned long long)(c->rest - before.rest),
            (unsigned long long)(c->tc_elastic - before.tc_elastic),
-           1024.0 * (double)(kb1 - kb0) / (double)N);
+           1024.0 * (double)(kb1 - kb0) / (double)N,
+           (double)(c->root_iters - before.root_iters) / (double)col,
+           (double)(c->stale - before.stale) / (double)col,
+           (double)(c->cell - before.cell) / (double)col);
     sim_destroy(s);
     return 0;
 }

@@ -249,6 +249,14 @@ static void test_drive_protocol(void **state)
     double toff = drive_takeoff(d, tc);
     assert_true(fabs(drive_a(d, toff) + 1.0) < 1e-9);
     assert_true(toff > tc && toff < tc + 0.25 * T);
+    /* The acceleration bound of a search window covers the cycles it
+     * touches, no more: the still settling cycle, the Gamma = 2 stretch, a
+     * window across the change, and a long window (the run's maximum). */
+    assert_true(drive_amax_between(d, 0.1 * T, 0.9 * T) == 0.0);
+    assert_true(fabs(drive_amax_between(d, 0.5 * T, 3.5 * T) - 2.0) < 1e-15);
+    assert_true(fabs(drive_amax_between(d, 3.9 * T, 4.1 * T) - 7.8) < 1e-15);
+    assert_true(fabs(drive_amax_between(d, 0.0, HUGE_VAL) - drive_amax(d)) < 1e-15);
+    assert_true(fabs(drive_amax(d) - 7.8) < 1e-15);
     /* Ramp: linear in cycles. */
     scene sr;
     const char *rs[] = {"drive.protocol=ramp 2 to 8 until 6, then 8", "run.settle_cycles=0"};
