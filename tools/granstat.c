@@ -69,6 +69,9 @@ static void usage(FILE *f)
 "  phase       local phase (sign of the 2T-periodic part of the local centre-of-\n"
 "              mass height at a fixed plate phase) and kinks, per cycle\n"
 "  bubbles     phase bubbles tracked over cycles: area, lifetime; census\n"
+"  period3     f/3 flat and f/6 domains (Sec. VI, Figs. 12-13): per 6 cycles, the\n"
+"              share of the layer whose height at a fixed plate phase repeats\n"
+"              every 3 cycles, by landing class (cycle mod 3), and their kinks\n"
 "  table       (input is a CSV with a header line, e.g. from tools/sweep.sh) plot\n"
 "              columns --ycols A,B against --xcol X into --plot FILE\n"
 "Options:\n"
@@ -76,7 +79,7 @@ static void usage(FILE *f)
 "  --plot FILE        PNG plot\n"
 "  --at-phase P       plate phase in [0,1) of the frames used (psd: default all\n"
 "                     frames; phase/bubbles: default the stored phase with the\n"
-"                     largest 2T-periodic signal)\n"
+"                     largest 2T-periodic signal; period3: the largest 3T one)\n"
 "  --before-landing   psd, wavelength: use the stored plate phase just before the\n"
 "                     layer lands (Fig. 8: \"just before the layer collided with the\n"
 "                     container\"): the phase before the sharpest rise of the mean\n"
@@ -88,7 +91,7 @@ static void usage(FILE *f)
 "                     for dimension 2 or Ly <= 10, else 2d)\n"
 "  --x X1,X2,..       com: window centres (default Lx/4, 3Lx/4)\n"
 "  --width W          com: window width in sigma (default 10)\n"
-"  --smooth W         phase/bubbles: smoothing window in sigma (default the\n"
+"  --smooth W         phase/bubbles/period3: smoothing window in sigma (default the\n"
 "                     pattern wavelength of the law, H (1 + 1.1 f*^-1.32))\n"
 "  --min-area A       bubbles: smallest bubble in sigma^2 (default W^2/2 in 2D,\n"
 "                     W Ly / 2 in 1D)\n"
@@ -206,13 +209,13 @@ static int parse_args(int argc, char **argv, opts *o)
         }
     }
     if (!o->file) return bad("no input file (usage: granstat SIM.h5 COMMAND, see --help)");
-    if (!o->cmd) return bad("%s: no command (psd, wavelength, com, landings, phase, bubbles)",
-                            o->file);
-    const char *cmds[] = {"psd", "wavelength", "com", "landings", "phase", "bubbles", "table"};
+    if (!o->cmd) return bad("%s: no command (psd, wavelength, com, landings, phase, bubbles, "
+                            "period3)", o->file);
+    const char *cmds[] = {"psd", "wavelength", "com", "landings", "phase", "bubbles", "period3", "table"};
     for (size_t k = 0; k < sizeof cmds / sizeof cmds[0]; k++)
         if (!strcmp(o->cmd, cmds[k])) return 0;
-    return bad("unknown command '%s' (psd, wavelength, com, landings, phase, bubbles, table)",
-               o->cmd);
+    return bad("unknown command '%s' (psd, wavelength, com, landings, phase, bubbles, period3, "
+               "table)", o->cmd);
 }
 
 /* ---------------------------------------------------------------- helpers */
@@ -1007,7 +1010,12 @@ static int load_strobe(phase_run *r, sfile *f, const opts *o, double ph, char *e
     return 0;
 }
 
-static int phase_run_init(phase_run *r, sfile *f, const opts *o, char *err, size_t errlen)
+typedef double (*strength_fn)(const double *h, int64_t m, size_t nc, const int64_t *cyc);
+
+/* strength: how strongly the strobed heights show the motion the command
+ * looks for (picks the plate phase when --at-phase is not given). */
+static int phase_run_init(phase_run *r, sfile *f, const opts *o, strength_fn strength, char *err,
+                          size_t errlen)
 {
     memset(r, 0, sizeof *r);
     const sfile_info *in = sfile_get_info(f);
@@ -1025,7 +1033,8 @@ static int phase_run_init(phase_run *r, sfile *f, const opts *o, char *err, size
         if (load_strobe(r, f, o, r->phase, err, errlen)) return 1;
     } else {
         /* Try each stored phase of one cycle; keep the one with the largest
-         * 2T-periodic signal (where even and odd cycles differ most). */
+         * signal (phase: the 2T-periodic one, where even and odd cycles
+         * differ most; period3: the 3T-periodic share). */
         const double *cy = sfile_cycle(f);
         double dc = in->nframes > 1 ? cy[1] - cy[0] : 1;
         int per = dc > 0 && dc < 1 ? (int)floor(1.0 / dc + 0.5) : 1;
@@ -1035,7 +1044,7 @@ static int phase_run_init(phase_run *r, sfile *f, const opts *o, char *err, size
             double ph = cy[0] + k * dc;
             ph -= floor(ph);
             if (load_strobe(r, f, o, ph, err, errlen)) return 1;
-            double sgt = stagger_strength(r->h, r->m, nc, r->cycles);
+            double sgt = strength(r->h, r->m, nc, r->cycles);
             if (sgt > best) { best = sgt; bestph = ph; }
         }
         r->phase = bestph;
@@ -1066,7 +1075,7 @@ static int cmd_phase(sfile *f, const opts *o, int bubbles)
     const sfile_info *in = sfile_get_info(f);
     char err[ERRLEN];
     phase_run r;
-    int rc = phase_run_init(&r, f, o, err, sizeof err);
+    int rc = phase_run_init(&r, f, o, stagger_strength, err, sizeof err);
     if (rc) { phase_run_free(&r); return rc == 2 ? bad("%s", err) : failure(err); }
     const grid *g = &r.s.g;
     size_t nc = (size_t)g->nx * g->ny;
@@ -1180,6 +1189,153 @@ done:
     return rc;
 }
 
+/* ---------------------------------------------------------------- period3 */
+
+/* Mean period-3 share (phase_period3) over the cells of every 6-cycle window
+ * of the strobed heights h[m][nc] (picks the plate phase for period3). */
+static double period3_strength(const double *h, int64_t m, size_t nc, const int64_t *cyc)
+{
+    double *fr = malloc(nc * sizeof *fr);
+    int *rs = malloc(nc * sizeof *rs);
+    double sum = 0;
+    long cnt = 0;
+    /* at most ~16 windows spread over the run: the choice needs no more */
+    int64_t step = m > 96 ? m / 16 : 1;
+    for (int64_t q = 5; fr && rs && q < m; q += step) {
+        if (cyc[q] - cyc[q - 5] != 5) continue;
+        const double *w[6];
+        for (int j = 0; j < 6; j++) w[j] = h + (q - 5 + j) * nc;
+        phase_period3(w, cyc[q - 5], nc, fr, rs);
+        for (size_t c = 0; c < nc; c++)
+            if (!isnan(fr[c])) { sum += fr[c]; cnt++; }
+    }
+    free(fr);
+    free(rs);
+    return cnt ? sum / cnt : 0;
+}
+
+/* f/3 flat and f/6 domains (Sec. VI, Figs. 12-13): per 6-cycle window, the
+ * share of the layer whose local height at a fixed plate phase repeats every
+ * 3 cycles (phase_period3 >= 1/2), split by the landing class (cycle mod 3),
+ * and the length of the kinks between classes. */
+static int cmd_period3(sfile *f, const opts *o)
+{
+    const sfile_info *in = sfile_get_info(f);
+    char err[ERRLEN];
+    phase_run r;
+    int rc = phase_run_init(&r, f, o, period3_strength, err, sizeof err);
+    if (rc) { phase_run_free(&r); return rc == 2 ? bad("%s", err) : failure(err); }
+    if (r.m < 6) {
+        phase_run_free(&r);
+        return bad("%s: period3 needs frames at one plate phase in at least 6 consecutive cycles "
+                   "(found %lld)", sfile_path(f), (long long)r.m);
+    }
+    const grid *g = &r.s.g;
+    size_t nc = (size_t)g->nx * g->ny;
+    double *fr = malloc(nc * sizeof *fr);
+    int *rs = malloc(nc * sizeof *rs);
+    size_t cap = (size_t)r.m;
+    double *xc = malloc(cap * sizeof *xc), *y3 = malloc(cap * sizeof *y3);
+    double *yr = malloc(3 * cap * sizeof *yr);
+    int cl = 0;
+    FILE *csv = NULL;
+    size_t nrow = 0;
+    rc = 1;
+    if (!fr || !rs || !xc || !y3 || !yr) { rc = failure("out of memory"); goto done; }
+    /* Smooth every field over about one wavelength: the f/6 pattern and the
+     * grain-scale noise average out, the flat motion of a domain stays. */
+    int rx = (int)floor(0.5 * r.smooth / g->dx), ry = g->ny > 1 ? (int)floor(0.5 * r.smooth / g->dy) : 0;
+    for (int64_t q = 0; q < r.m; q++)
+        if (phase_smooth(r.h + q * nc, g->nx, g->ny, rx, ry, g->periodic)) {
+            rc = failure("out of memory");
+            goto done;
+        }
+    csv = open_csv(o, &cl);
+    if (!csv) { rc = failure("cannot open CSV output"); goto done; }
+    fprintf(csv, "cycle,layer_area,period3_fraction,class0,class1,class2,kink_length\n");
+    double area = g->dx * g->dy;
+    int64_t first = -1, last = -1, cmax = -1;
+    double fmaxv = -1;
+    for (int64_t q = 5; q < r.m; q++) {
+        if (r.cycles[q] - r.cycles[q - 5] != 5) continue;
+        const double *w[6];
+        for (int j = 0; j < 6; j++) w[j] = r.h + (q - 5 + j) * nc;
+        phase_period3(w, r.cycles[q - 5], nc, fr, rs);
+        size_t layer = 0, cls[3] = {0, 0, 0};
+        double kink = 0;
+        for (int j = 0; j < g->ny; j++)
+            for (int i = 0; i < g->nx; i++) {
+                size_t c = (size_t)j * g->nx + i;
+                if (isnan(fr[c])) continue;
+                layer++;
+                int p3 = fr[c] >= 0.5;
+                if (p3) cls[rs[c]]++;
+                /* kinks: edges to the right and up between period-3 cells of
+                 * different landing class */
+                int ir = i + 1 < g->nx ? i + 1 : (g->periodic ? 0 : -1);
+                int ju = j + 1 < g->ny ? j + 1 : (g->periodic && g->ny > 1 ? 0 : -1);
+                if (ir >= 0) {
+                    size_t d = (size_t)j * g->nx + ir;
+                    if (p3 && fr[d] >= 0.5 && rs[d] != rs[c]) kink += g->dy;
+                }
+                if (ju >= 0 && ju != j) {
+                    size_t d = (size_t)ju * g->nx + i;
+                    if (p3 && fr[d] >= 0.5 && rs[d] != rs[c]) kink += g->dx;
+                }
+            }
+        if (!layer) continue;
+        double tot = (double)(cls[0] + cls[1] + cls[2]) / (double)layer;
+        fprintf(csv, "%lld,%.6g,%.4f,%.4f,%.4f,%.4f,%.3f\n", (long long)r.cycles[q],
+                (double)layer * area, tot, (double)cls[0] / (double)layer,
+                (double)cls[1] / (double)layer, (double)cls[2] / (double)layer, kink);
+        xc[nrow] = (double)r.cycles[q];
+        y3[nrow] = tot;
+        for (int k = 0; k < 3; k++) yr[k * cap + nrow] = (double)cls[k] / (double)layer;
+        nrow++;
+        if (tot >= 0.5) {
+            if (first < 0) first = r.cycles[q];
+            last = r.cycles[q];
+        }
+        if (tot > fmaxv) { fmaxv = tot; cmax = r.cycles[q]; }
+    }
+    summary("file: %s  Gamma %.3g f* %.3g N %g", sfile_path(f), sfile_gamma(f)[in->nframes - 1],
+            in->fstar, in->depth);
+    summary("period-3 share: (|H_2|^2 + |H_4|^2) / sum_k |H_k|^2 of the 6-cycle DFT of the "
+            "local height at plate phase %.4f, smoothed over %.3g sigma; a cell is f/3 (or f/6) "
+            "at >= 1/2; class = cycle mod 3 it is lowest on", r.phase, r.smooth);
+    summary("grid: %d x %d cells of %.3g x %.3g sigma (%s); windows analysed: %zu", g->nx, g->ny,
+            g->dx, g->dy, r.s.from_field ? "mean_height field" : "binned positions", nrow);
+    if (nrow)
+        summary("largest period-3 share %.3f at cycle %lld; share >= 1/2 from cycle %lld to %lld; "
+                "last window (cycle %lld) %.3f", fmaxv, (long long)cmax, (long long)first,
+                (long long)last, (long long)xc[nrow - 1], y3[nrow - 1]);
+    rc = finish_csv(csv, cl, o->out);
+    csv = NULL;
+    if (!rc && o->plot) {
+        plot *p;
+        if (plot_create(1000, 600, 1, &p, err, sizeof err)) { rc = failure(err); goto done; }
+        plot_labels(p, 0, "layer area that repeats every 3 cycles (f/3, f/6)", "cycle",
+                    "share of the layer");
+        plot_yrange(p, 0, 0, 1);
+        plot_line(p, 0, xc, y3, nrow, plot_style_line(0, 0, 0, 2, PLOT_SOLID), "period 3, all");
+        const double rgb[3][3] = {{0.85, 0.1, 0.1}, {0.1, 0.3, 0.85}, {0.1, 0.6, 0.2}};
+        for (int k = 0; k < 3; k++) {
+            char lab[48];
+            snprintf(lab, sizeof lab, "lands on cycles = %d mod 3", k);
+            plot_line(p, 0, xc, yr + k * cap, nrow,
+                      plot_style_line(rgb[k][0], rgb[k][1], rgb[k][2], 1.2, PLOT_SOLID), lab);
+        }
+        plot_legend(p, 0, PLOT_TOP_RIGHT);
+        if (plot_write_png(p, o->plot, err, sizeof err)) rc = failure(err);
+        plot_destroy(p);
+    }
+done:
+    if (csv) finish_csv(csv, cl, o->out);
+    phase_run_free(&r);
+    free(fr); free(rs); free(xc); free(y3); free(yr);
+    return rc;
+}
+
 /* ---------------------------------------------------------------- table */
 
 #define TABLE_COLS 32
@@ -1271,6 +1427,7 @@ int main(int argc, char **argv)
     else if (!strcmp(o.cmd, "com")) rc = cmd_com(f, &o);
     else if (!strcmp(o.cmd, "landings")) rc = cmd_landings(f, &o);
     else if (!strcmp(o.cmd, "phase")) rc = cmd_phase(f, &o, 0);
+    else if (!strcmp(o.cmd, "period3")) rc = cmd_period3(f, &o);
     else rc = cmd_phase(f, &o, 1);
     sfile_close(f);
     return rc;

@@ -384,3 +384,47 @@ int phase_landing_period(const unsigned char *pushed, int64_t cycle0, int n, int
     }
     return 0;
 }
+
+void phase_period3(const double *const h[6], int64_t cycle0, size_t n, double *frac, int *res)
+{
+    for (size_t i = 0; i < n; i++) {
+        double v[6];
+        int bad = 0;
+        for (int j = 0; j < 6; j++) {
+            v[j] = h[j][i];
+            bad |= isnan(v[j]);
+        }
+        if (bad) {
+            frac[i] = NAN;
+            res[i] = -1;
+            continue;
+        }
+        double tot = 0, p3 = 0;
+        for (int k = 1; k < 6; k++) {
+            double re = 0, im = 0;
+            for (int j = 0; j < 6; j++) {
+                re += v[j] * cos(2 * PI * k * j / 6.0);
+                im -= v[j] * sin(2 * PI * k * j / 6.0);
+            }
+            double p = re * re + im * im;
+            tot += p;
+            if (k == 2 || k == 4) p3 += p;
+        }
+        /* Relative floor: a motionless cell (all samples equal within
+         * rounding) has no period. */
+        double scale = fabs(v[0]) + 1.0;
+        frac[i] = tot > 1e-24 * scale * scale ? p3 / tot : 0.0;
+        double best = HUGE_VAL;
+        int br = 0;
+        for (int r = 0; r < 3; r++) {
+            /* samples j with (cycle0 + j) mod 3 == r: j = r' and r' + 3 */
+            int j0 = (int)(((r - cycle0) % 3 + 3) % 3);
+            double m = 0.5 * (v[j0] + v[j0 + 3]);
+            if (m < best) {
+                best = m;
+                br = r;
+            }
+        }
+        res[i] = br;
+    }
+}

@@ -91,4 +91,20 @@ void phase_tracker_census(const phase_tracker *t, phase_census *c);
 int phase_landing_period(const unsigned char *pushed, int64_t cycle0, int n, int pmax,
                          int *residue);
 
+/* Period-3 content of the local motion (granstat period3: the f/3 flat and
+ * f/6 states of Sec. VI and Figs. 12-13, which land every third cycle).
+ * h[j] (j = 0..5) are the height fields of six consecutive strobed cycles
+ * cycle0 .. cycle0 + 5 at one plate phase, n cells each. Per cell, with the
+ * discrete Fourier transform over the six samples H_k = sum_j h_j e^(-2 pi i
+ * k j / 6):
+ *   frac = (|H_2|^2 + |H_4|^2) / sum_{k=1..5} |H_k|^2,
+ * the share of the fluctuation that repeats every 3 cycles (1 for a pure
+ * period-3 motion; a period-1 or period-2 (f/2, f/4) motion and the period-6
+ * pattern of f/6 fall in the other bins, which six samples keep orthogonal);
+ * res = the residue r of cycle mod 3 whose two samples have the lowest mean
+ * height (the cycles that region is lowest on, i.e. its landing class); 0
+ * where the cell does not move at all (frac 0). NaN in any sample gives frac
+ * NaN and res -1. */
+void phase_period3(const double *const h[6], int64_t cycle0, size_t n, double *frac, int *res);
+
 #endif

@@ -475,6 +475,99 @@ static int period_of(const char *pat, int64_t cycle0, int *r)
     return phase_landing_period(p, cycle0, n, 3, r);
 }
 
+/* Period-3 share and landing class on planted motions: a region lowest on
+ * cycles = 0 mod 3, one lowest on 2 mod 3 (with a period-1 drift and noise-free
+ * period-6 pattern on top, which other DFT bins take), an f/4-like period-2
+ * region, a motionless one, and a NaN cell. */
+static void test_period3(void **state)
+{
+    (void)state;
+    enum { N = 5 };
+    double h[6][N];
+    const double *w[6];
+    int64_t c0 = 7; /* the window's first cycle: 7 = 1 mod 3 */
+    for (int j = 0; j < 6; j++) {
+        int64_t c = c0 + j;
+        double p3a = -cos(2 * PI * (double)(c % 3) / 3.0);       /* lowest at c = 0 mod 3 */
+        double p3b = -cos(2 * PI * (double)((c - 2) % 3) / 3.0); /* lowest at c = 2 mod 3 */
+        h[j][0] = 3.0 + p3a;
+        h[j][1] = 3.0 + 0.8 * p3b + 0.3 * cos(2 * PI * (double)c / 6.0);
+        h[j][2] = 3.0 + ((c % 2) ? 1.0 : -1.0);
+        h[j][3] = 3.0;
+        h[j][4] = j == 4 ? NAN : 3.0;
+        w[j] = h[j];
+    }
+    double fr[N];
+    int rs[N];
+    phase_period3(w, c0, N, fr, rs);
+    assert_true(fabs(fr[0] - 1.0) < 1e-12);
+    assert_int_equal(rs[0], 0);
+    /* share = 0.8^2 / (0.8^2 + 0.3^2) exactly: the bins are orthogonal */
+    assert_true(fabs(fr[1] - 0.64 / 0.73) < 1e-12);
+    assert_int_equal(rs[1], 2);
+    assert_true(fr[2] < 1e-12);
+    assert_true(fr[3] == 0.0);
+    assert_true(isnan(fr[4]));
+    assert_int_equal(rs[4], -1);
+}
+
+/* granstat period3 on a planted mean-height field (60 x 20, periodic): an
+ * f/4-like period-2 motion for cycles 0-5, then two f/3 domains, x < 30
+ * lowest on cycles = 0 mod 3 and x >= 30 on 1 mod 3 (one frame per cycle).
+ * Windows wholly before cycle 6 must show no period-3 share, windows wholly
+ * after it all of the layer, half in each class, and two straight kinks
+ * across the box (x = 0 and x = 30: 2 x Ly = 40 sigma). */
+static void test_period3_cli(void **state)
+{
+    (void)state;
+    enum { NX = 60, NY = 20, C = 18 };
+    float *fld = malloc((size_t)C * NX * NY * sizeof *fld);
+    for (int c = 0; c < C; c++)
+        for (int j = 0; j < NY; j++)
+            for (int i = 0; i < NX; i++) {
+                double h;
+                if (c < 6)
+                    h = 3 + 0.5 * ((c % 2) ? 1 : -1);
+                else
+                    h = 3 - 0.7 * cos(2 * PI * (double)((c - (i < 30 ? 0 : 1)) % 3) / 3.0);
+                fld[((size_t)c * NY + j) * NX + i] = (float)h;
+            }
+    char path[512], csv[512], out[16384];
+    tmp_path(path, sizeof path, "p3.h5");
+    tmp_path(csv, sizeof csv, "p3.csv");
+    synth y = {.dimension = 3, .lx = NX, .ly = NY, .depth = 6, .fstar = 0.94, .gamma = 7.8,
+               .period = 2.6, .frames = C, .frames_per_cycle = 1, .nx = NX, .ny = NY,
+               .field = fld};
+    write_store(path, &y);
+    free(fld);
+    assert_int_equal(run(out, sizeof out, "'%s' period3 --smooth 5 -o '%s'", path, csv), 0);
+    FILE *f = fopen(csv, "r");
+    assert_non_null(f);
+    char line[512];
+    assert_non_null(fgets(line, sizeof line, f));
+    int early = 0, late = 0;
+    while (fgets(line, sizeof line, f)) {
+        long long cyc;
+        double area, p3, c0, c1, c2, kink;
+        assert_int_equal(sscanf(line, "%lld,%lf,%lf,%lf,%lf,%lf,%lf", &cyc, &area, &p3, &c0, &c1,
+                                &c2, &kink), 7);
+        assert_true(fabs(area - NX * NY) < 1e-9);
+        if (cyc <= 5) { /* window cycles cyc-5 .. cyc, all period 2 */
+            assert_true(p3 < 1e-6);
+            early++;
+        } else if (cyc >= 11) {
+            assert_true(fabs(p3 - 1.0) < 1e-6);
+            assert_true(fabs(c0 - 0.5) < 0.05 && fabs(c1 - 0.5) < 0.05 && c2 < 1e-6);
+            assert_true(fabs(kink - 2.0 * NY) < 1e-9);
+            late++;
+        }
+    }
+    fclose(f);
+    assert_int_equal(early, 1);
+    assert_int_equal(late, C - 11);
+    assert_non_null(strstr(out, "largest period-3 share 1.000"));
+}
+
 static void test_landing_period(void **state)
 {
     (void)state;
@@ -532,6 +625,8 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_tracker_periodic_centroid),
         cmocka_unit_test(test_tracker_census),
         cmocka_unit_test(test_landing_period),
+        cmocka_unit_test(test_period3),
+        cmocka_unit_test(test_period3_cli),
         cmocka_unit_test(test_bad_input),
     };
     int rc = cmocka_run_group_tests(tests, NULL, NULL);
