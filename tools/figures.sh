@@ -186,6 +186,8 @@ fig1213() {
         render $f --layout top,height --still "$t" -o "$out/${f}_$((5 - k)).png"
     done
     render $f --layout top,height -o "$out/$f.mp4"
+    # How much of the layer lands every third cycle, and on which of the three.
+    summary $f period3 -o "$out/${f}_period3.csv" --plot "$out/${f}_period3.png"
 }
 
 # Sec. VI: the small periodic box that lands every third cycle (the
