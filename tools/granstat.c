@@ -41,6 +41,8 @@ typedef struct opts {
     int grid;               /* 0 auto, 1 1D, 2 2D */
     int before_landing;     /* psd/wavelength: frames just before the layer lands */
     const char *xcol, *ycols, *title, *xlabel, *ylabel;  /* table */
+    const char *map;        /* period3: PNG map of the landing classes */
+    double map_at;          /* period3: window (last cycle) of the map; NaN: the last */
 } opts;
 
 /* The grid of column quantities: 1D along x (quasi-2D, 2D) or 2D (x, y). */
@@ -97,6 +99,9 @@ static void usage(FILE *f)
 "                     W Ly / 2 in 1D)\n"
 "  --contact D        landings: a grain with z - 1/2 - z_p < D touches the plate\n"
 "                     (default 0.1)\n"
+"  --map FILE         period3: PNG map of the landing classes of one window\n"
+"  --map-at C         period3: the last window ending at or before cycle C\n"
+"                     (default the last window)\n"
 "  --xcol X --ycols A,B  table: column names; --title, --xlabel, --ylabel text\n"
 "  --help             this text\n"
 "Exit status: 0 done, 1 failure, 2 bad arguments or input.\n", f);
@@ -140,7 +145,7 @@ static int set_number(opts *o, const char *a, const char *v, double d)
         {"--at-phase", &o->at_phase, PHASE}, {"--cell", &o->cell, POSITIVE},
         {"--from", &o->from, NONNEG},        {"--width", &o->width, POSITIVE},
         {"--smooth", &o->smooth, NONNEG},    {"--min-area", &o->min_area, NONNEG},
-        {"--contact", &o->contact, POSITIVE},
+        {"--contact", &o->contact, POSITIVE}, {"--map-at", &o->map_at, NONNEG},
     };
     for (size_t k = 0; k < sizeof num / sizeof num[0]; k++) {
         if (strcmp(a, num[k].name)) continue;
@@ -157,7 +162,7 @@ static int set_number(opts *o, const char *a, const char *v, double d)
 static int parse_args(int argc, char **argv, opts *o)
 {
     memset(o, 0, sizeof *o);
-    o->at_phase = o->smooth = o->min_area = NAN;
+    o->at_phase = o->smooth = o->min_area = o->map_at = NAN;
     o->width = 10;
     o->contact = 0.1;
     int pos = 0;
@@ -188,6 +193,7 @@ static int parse_args(int argc, char **argv, opts *o)
         else if (!strcmp(a, "--xlabel")) o->xlabel = v;
         else if (!strcmp(a, "--ylabel")) o->ylabel = v;
         else if (!strcmp(a, "--plot")) o->plot = v;
+        else if (!strcmp(a, "--map")) o->map = v;
         else if (!strcmp(a, "--grid")) {
             if (!strcmp(v, "1d")) o->grid = 1;
             else if (!strcmp(v, "2d")) o->grid = 2;
@@ -1214,6 +1220,55 @@ static double period3_strength(const double *h, int64_t m, size_t nc, const int6
     return cnt ? sum / cnt : 0;
 }
 
+/* The landing classes of one window as a map: one square marker per cell,
+ * red, blue, green for cycles = 0, 1, 2 mod 3, light grey where the motion
+ * does not repeat every 3 cycles. */
+static int period3_map(const char *path, const grid *g, const double *fr, const int *rs,
+                       int64_t cycle, double smooth)
+{
+    size_t nc = (size_t)g->nx * g->ny;
+    double *x = malloc(nc * sizeof *x), *y = malloc(nc * sizeof *y);
+    char err[ERRLEN], title[160];
+    plot *p = NULL;
+    int rc = 0;
+    if (!x || !y) { rc = failure("out of memory"); goto out; }
+    int side = 760;
+    if (plot_create(side, side, 1, &p, err, sizeof err)) { rc = failure(err); goto out; }
+    snprintf(title, sizeof title, "landing class, cycles %lld-%lld (smoothed over %.3g sigma)",
+             (long long)cycle - 5, (long long)cycle, smooth);
+    plot_labels(p, 0, title,
+                "x / sigma   (red, blue, green: lands on cycles = 0, 1, 2 mod 3; grey: not period 3)",
+                g->ny > 1 ? "y / sigma" : "cell row");
+    plot_xrange(p, 0, g->x0, g->x0 + g->nx * g->dx);
+    plot_yrange(p, 0, g->y0, g->y0 + g->ny * g->dy);
+    /* marker radius: half a cell in pixels of the ~80% of the width the panel spans */
+    double rad = 0.5 * 0.8 * side / (g->nx > g->ny ? g->nx : g->ny);
+    const double rgb[4][3] = {{0.85, 0.1, 0.1}, {0.1, 0.3, 0.85}, {0.1, 0.6, 0.2}, {0.85, 0.85, 0.85}};
+    const char *lab[4] = {"lands on cycles = 0 mod 3", "= 1 mod 3", "= 2 mod 3", "not period 3"};
+    for (int k = 0; k < 4; k++) {
+        size_t n = 0;
+        for (int j = 0; j < g->ny; j++)
+            for (int i = 0; i < g->nx; i++) {
+                size_t c = (size_t)j * g->nx + i;
+                if (isnan(fr[c])) continue;
+                int cls = fr[c] >= 0.5 ? rs[c] : 3;
+                if (cls != k) continue;
+                x[n] = g->x0 + (i + 0.5) * g->dx;
+                y[n] = g->y0 + (j + 0.5) * g->dy;
+                n++;
+            }
+        plot_scatter(p, 0, x, y, n, plot_style_marker(rgb[k][0], rgb[k][1], rgb[k][2], rad),
+                     n ? lab[k] : NULL);
+    }
+    plot_legend(p, 0, PLOT_NO_LEGEND);
+    if (plot_write_png(p, path, err, sizeof err)) rc = failure(err);
+out:
+    plot_destroy(p);
+    free(x);
+    free(y);
+    return rc;
+}
+
 /* f/3 flat and f/6 domains (Sec. VI, Figs. 12-13): per 6-cycle window, the
  * share of the layer whose local height at a fixed plate phase repeats every
  * 3 cycles (phase_period3 >= 1/2), split by the landing class (cycle mod 3),
@@ -1237,11 +1292,14 @@ static int cmd_period3(sfile *f, const opts *o)
     size_t cap = (size_t)r.m;
     double *xc = malloc(cap * sizeof *xc), *y3 = malloc(cap * sizeof *y3);
     double *yr = malloc(3 * cap * sizeof *yr);
+    double *mfr = malloc(nc * sizeof *mfr);
+    int *mrs = malloc(nc * sizeof *mrs);
+    int64_t mcyc = -1;
     int cl = 0;
     FILE *csv = NULL;
     size_t nrow = 0;
     rc = 1;
-    if (!fr || !rs || !xc || !y3 || !yr) { rc = failure("out of memory"); goto done; }
+    if (!fr || !rs || !xc || !y3 || !yr || !mfr || !mrs) { rc = failure("out of memory"); goto done; }
     /* Smooth every field over about one wavelength: the f/6 pattern and the
      * grain-scale noise average out, the flat motion of a domain stays. */
     int rx = (int)floor(0.5 * r.smooth / g->dx), ry = g->ny > 1 ? (int)floor(0.5 * r.smooth / g->dy) : 0;
@@ -1284,6 +1342,11 @@ static int cmd_period3(sfile *f, const opts *o)
                 }
             }
         if (!layer) continue;
+        if (o->map && (isnan(o->map_at) || (double)r.cycles[q] <= o->map_at)) {
+            memcpy(mfr, fr, nc * sizeof *fr);
+            memcpy(mrs, rs, nc * sizeof *rs);
+            mcyc = r.cycles[q];
+        }
         double tot = (double)(cls[0] + cls[1] + cls[2]) / (double)layer;
         fprintf(csv, "%lld,%.6g,%.4f,%.4f,%.4f,%.4f,%.3f\n", (long long)r.cycles[q],
                 (double)layer * area, tot, (double)cls[0] / (double)layer,
@@ -1329,10 +1392,19 @@ static int cmd_period3(sfile *f, const opts *o)
         if (plot_write_png(p, o->plot, err, sizeof err)) rc = failure(err);
         plot_destroy(p);
     }
+    if (!rc && o->map) {
+        if (mcyc < 0) {
+            rc = bad("%s: --map-at %g: no 6-cycle window ends by then (windows end at cycles %lld..%lld)",
+                     sfile_path(f), o->map_at, nrow ? (long long)xc[0] : -1LL,
+                     nrow ? (long long)xc[nrow - 1] : -1LL);
+            goto done;
+        }
+        rc = period3_map(o->map, g, mfr, mrs, mcyc, r.smooth);
+    }
 done:
     if (csv) finish_csv(csv, cl, o->out);
     phase_run_free(&r);
-    free(fr); free(rs); free(xc); free(y3); free(yr);
+    free(fr); free(rs); free(xc); free(y3); free(yr); free(mfr); free(mrs);
     return rc;
 }
 

@@ -566,6 +566,21 @@ static void test_period3_cli(void **state)
     assert_int_equal(early, 1);
     assert_int_equal(late, C - 11);
     assert_non_null(strstr(out, "largest period-3 share 1.000"));
+    /* The class map of one window is a PNG; a window that does not exist is
+     * refused with one line naming the option. */
+    char png[512];
+    tmp_path(png, sizeof png, "p3map.png");
+    assert_int_equal(run(out, sizeof out, "'%s' period3 --smooth 5 -o /dev/null --map '%s' "
+                         "--map-at 12", path, png), 0);
+    FILE *pf = fopen(png, "rb");
+    assert_non_null(pf);
+    unsigned char sig[8];
+    assert_int_equal(fread(sig, 1, 8, pf), 8);
+    fclose(pf);
+    assert_memory_equal(sig, "\x89PNG\r\n\x1a\n", 8);
+    assert_int_equal(run(out, sizeof out, "'%s' period3 -o /dev/null --map '%s' --map-at 3", path,
+                         png), 2);
+    assert_non_null(strstr(out, "--map-at 3"));
 }
 
 static void test_landing_period(void **state)
