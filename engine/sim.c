@@ -249,7 +249,9 @@ static double rider_face_time(sim *s, const grain *q, double zb, int dir, double
     double t = s->now;
     while (t <= t1) {
         double tk = fmin(drive_next_change(s->dr, t), t1); /* A constant on [t, tk] */
-        double A = drive_amp(s->dr, t);
+        /* read at the middle: t may be a cycle boundary rounded down into the
+         * cycle before, whose amplitude would misplace the analytic start */
+        double A = drive_amp(s->dr, 0.5 * (t + tk));
         double y = A > 0.0 ? (zb - q->r[2]) / A : HUGE_VAL;
         o.M = A * w * w; /* |z''| on this stretch */
         double start = HUGE_VAL;
