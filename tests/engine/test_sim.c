@@ -193,6 +193,9 @@ static void test_stiff_scenes(void **state)
         {"mu = 1", {"material.mu=1", "drive.gamma=4"}, 2, 0},
         {"N = 30", {"layer.depth=30", "layer.lx=4", "layer.ly=4", "drive.gamma=7.2"}, 4, 0},
         {"jump 2 -> 10", {"drive.protocol=2 until 2, 10"}, 1, 1},
+        /* a new amplitude every cycle under grains that ride the plate while
+         * Gamma < 1: the riders' searches cross many amplitude changes */
+        {"ramp 0.5 -> 4", {"drive.protocol=ramp 0.5 to 4 until 3, then 4"}, 1, 1},
         {"cylinder wall", {"layer.geometry=cylinder", "layer.diameter=8", "drive.gamma=4"}, 3, 0},
         {"2D layer", {"layer.dimension=2", "layer.lx=40", "drive.gamma=6.5", "drive.fstar=0.8"}, 4, 0},
     };
