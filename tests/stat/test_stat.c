@@ -196,6 +196,16 @@ static void tmp_path(char *buf, size_t len, const char *name)
     snprintf(buf, len, "%s/%s", tmpdir, name);
 }
 
+/* A 3D periodic layer stored as a mean_height field only, nx x ny cells of 1
+ * sigma, one frame per cycle (N = 6, f* = 0.9, Gamma = 7.2). */
+static void field_store(const char *path, int nx, int ny, int frames, const float *field)
+{
+    synth y = {.dimension = 3, .lx = nx, .ly = ny, .depth = 6, .fstar = 0.9, .gamma = 7.2,
+               .period = 2.72, .frames = frames, .frames_per_cycle = 1, .nx = nx, .ny = ny,
+               .field = field};
+    write_store(path, &y);
+}
+
 /* ------------------------------------------------------------ tests */
 
 /* Quasi-2D layer Lx = 200, Ly = 1 whose top surface is 6 + 1.5 sin(2 pi x / lambda):
@@ -321,10 +331,7 @@ static void test_bubble_shrinking(void **state)
     char path[512], csv[512], out[16384];
     tmp_path(path, sizeof path, "bubble.h5");
     tmp_path(csv, sizeof csv, "bubble.csv");
-    synth y = {.dimension = 3, .lx = nx, .ly = ny, .depth = 6, .fstar = 0.9, .gamma = 7.2,
-               .period = 2.72, .frames = C, .frames_per_cycle = 1, .nx = nx, .ny = ny,
-               .field = field};
-    write_store(path, &y);
+    field_store(path, nx, ny, C, field);
     free(field);
     assert_int_equal(run(out, sizeof out, "'%s' bubbles --smooth 0 --min-area 2 -o '%s'", path, csv), 0);
     assert_non_null(strstr(out, "0 nucleated"));
@@ -535,10 +542,7 @@ static void test_period3_cli(void **state)
     char path[512], csv[512], out[16384];
     tmp_path(path, sizeof path, "p3.h5");
     tmp_path(csv, sizeof csv, "p3.csv");
-    synth y = {.dimension = 3, .lx = NX, .ly = NY, .depth = 6, .fstar = 0.94, .gamma = 7.8,
-               .period = 2.6, .frames = C, .frames_per_cycle = 1, .nx = NX, .ny = NY,
-               .field = fld};
-    write_store(path, &y);
+    field_store(path, NX, NY, C, fld);
     free(fld);
     assert_int_equal(run(out, sizeof out, "'%s' period3 --smooth 5 -o '%s'", path, csv), 0);
     FILE *f = fopen(csv, "r");
