@@ -290,10 +290,10 @@ static int y_with_legend_room(plot *p, const double *z, const double *z2, size_t
 static const plot_style *styles(void)
 {
     static const plot_style st[4] = {
-        { 0.80, 0.10, 0.10, 2.2, PLOT_SOLID, 0 },    /* ball */
-        { 0.00, 0.00, 0.00, 1.6, PLOT_SOLID, 0 },    /* plate */
-        { 0.10, 0.30, 0.85, 1.3, PLOT_DOTDASH, 0 },  /* acceleration = -g */
-        { 0.10, 0.45, 0.95, 2.0, PLOT_DASHED, 0 },   /* perturbed ball */
+        { 0.80, 0.10, 0.10, 2.2, PLOT_SOLID, 0, 0 },    /* ball */
+        { 0.00, 0.00, 0.00, 1.6, PLOT_SOLID, 0, 0 },    /* plate */
+        { 0.10, 0.30, 0.85, 1.3, PLOT_DOTDASH, 0, 0 },  /* acceleration = -g */
+        { 0.10, 0.45, 0.95, 2.0, PLOT_DASHED, 0, 0 },   /* perturbed ball */
     };
     return st;
 }

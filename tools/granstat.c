@@ -1220,7 +1220,7 @@ static double period3_strength(const double *h, int64_t m, size_t nc, const int6
     return cnt ? sum / cnt : 0;
 }
 
-/* The landing classes of one window as a map: one square marker per cell,
+/* The landing classes of one window as a map: one square tile per cell,
  * red, blue, green for cycles = 0, 1, 2 mod 3, light grey where the motion
  * does not repeat every 3 cycles. */
 static int period3_map(const char *path, const grid *g, const double *fr, const int *rs,
@@ -1241,8 +1241,7 @@ static int period3_map(const char *path, const grid *g, const double *fr, const 
                 g->ny > 1 ? "y / sigma" : "cell row");
     plot_xrange(p, 0, g->x0, g->x0 + g->nx * g->dx);
     plot_yrange(p, 0, g->y0, g->y0 + g->ny * g->dy);
-    /* marker radius: half a cell in pixels of the ~80% of the width the panel spans */
-    double rad = 0.5 * 0.8 * side / (g->nx > g->ny ? g->nx : g->ny);
+    double rad = 0.5 * g->dx; /* tiles of one cell (square cells: dx = dy in 2D) */
     const double rgb[4][3] = {{0.85, 0.1, 0.1}, {0.1, 0.3, 0.85}, {0.1, 0.6, 0.2}, {0.85, 0.85, 0.85}};
     const char *lab[4] = {"lands on cycles = 0 mod 3", "= 1 mod 3", "= 2 mod 3", "not period 3"};
     for (int k = 0; k < 4; k++) {
@@ -1257,7 +1256,7 @@ static int period3_map(const char *path, const grid *g, const double *fr, const 
                 y[n] = g->y0 + (j + 0.5) * g->dy;
                 n++;
             }
-        plot_scatter(p, 0, x, y, n, plot_style_marker(rgb[k][0], rgb[k][1], rgb[k][2], rad),
+        plot_scatter(p, 0, x, y, n, plot_style_tile(rgb[k][0], rgb[k][1], rgb[k][2], rad),
                      n ? lab[k] : NULL);
     }
     plot_legend(p, 0, PLOT_NO_LEGEND);

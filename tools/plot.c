@@ -76,12 +76,17 @@ static char *dup_str(const char *s)
 
 plot_style plot_style_line(double r, double g, double b, double width, plot_dash dash)
 {
-    return (plot_style){ r, g, b, width, dash, 0.0 };
+    return (plot_style){ r, g, b, width, dash, 0.0, 0 };
 }
 
 plot_style plot_style_marker(double r, double g, double b, double radius)
 {
-    return (plot_style){ r, g, b, 1.0, PLOT_SOLID, radius };
+    return (plot_style){ r, g, b, 1.0, PLOT_SOLID, radius, 0 };
+}
+
+plot_style plot_style_tile(double r, double g, double b, double half_width)
+{
+    return (plot_style){ r, g, b, 1.0, PLOT_SOLID, half_width, 1 };
 }
 
 int plot_create(int width, int height, int rows, plot **out, char *err, size_t errlen)
@@ -404,11 +409,18 @@ static void draw_series(cairo_t *cr, const series *s, const frame *f)
     cairo_set_source_rgb(cr, s->st.r, s->st.g, s->st.b);
     if (s->k == K_SCATTER) {
         double r = s->st.marker;
+        cairo_antialias_t aa = cairo_get_antialias(cr);
+        if (s->st.tile)
+            cairo_set_antialias(cr, CAIRO_ANTIALIAS_NONE);
         for (size_t k = 0; k < s->n; k++) {
             if (!isfinite(s->x[k]) || !isfinite(s->y[k]))
                 continue;
             double x = fx(f, s->x[k]), y = fy(f, s->y[k]);
-            if (r <= 1.5) {
+            if (s->st.tile) {
+                double x0 = fx(f, s->x[k] - r), x1 = fx(f, s->x[k] + r);
+                double y0 = fy(f, s->y[k] - r), y1 = fy(f, s->y[k] + r);
+                cairo_rectangle(cr, fmin(x0, x1), fmin(y0, y1), fabs(x1 - x0), fabs(y1 - y0));
+            } else if (r <= 1.5) {
                 cairo_rectangle(cr, x - r, y - r, 2.0 * r, 2.0 * r);
             } else {
                 cairo_new_sub_path(cr);
@@ -416,6 +428,7 @@ static void draw_series(cairo_t *cr, const series *s, const frame *f)
             }
         }
         cairo_fill(cr);
+        cairo_set_antialias(cr, aa);
         return;
     }
     cairo_set_line_width(cr, s->st.width);

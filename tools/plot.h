@@ -32,10 +32,14 @@ typedef struct plot_style {
     double width;        /* line width, px */
     plot_dash dash;
     double marker;       /* marker radius, px (scatter) */
+    int tile;            /* scatter: squares of half-width `marker` in data units
+                          * (not px), not antialiased: the cells of a map, which
+                          * tile without seams */
 } plot_style;
 
 plot_style plot_style_line(double r, double g, double b, double width, plot_dash dash);
 plot_style plot_style_marker(double r, double g, double b, double radius);
+plot_style plot_style_tile(double r, double g, double b, double half_width);
 
 /* width x height pixels (>= 200 x 150 per panel), rows panels. */
 int plot_create(int width, int height, int rows, plot **out, char *err, size_t errlen);
