@@ -1284,6 +1284,16 @@ static int cmd_period3(sfile *f, const opts *o)
         return bad("%s: period3 needs frames at one plate phase in at least 6 consecutive cycles "
                    "(found %lld)", sfile_path(f), (long long)r.m);
     }
+    /* A --map-at before the first window is refused before any output is
+     * written. */
+    int64_t first_end = -1;
+    for (int64_t q = 5; q < r.m && first_end < 0; q++)
+        if (r.cycles[q] - r.cycles[q - 5] == 5) first_end = r.cycles[q];
+    if (o->map && !isnan(o->map_at) && (first_end < 0 || (double)first_end > o->map_at)) {
+        phase_run_free(&r);
+        return bad("%s: --map-at %g: no 6-cycle window ends by then (the first ends at cycle %lld)",
+                   sfile_path(f), o->map_at, (long long)first_end);
+    }
     const grid *g = &r.s.g;
     size_t nc = (size_t)g->nx * g->ny;
     double *fr = malloc(nc * sizeof *fr);
@@ -1318,41 +1328,22 @@ static int cmd_period3(sfile *f, const opts *o)
         const double *w[6];
         for (int j = 0; j < 6; j++) w[j] = r.h + (q - 5 + j) * nc;
         phase_period3(w, r.cycles[q - 5], nc, fr, rs);
-        size_t layer = 0, cls[3] = {0, 0, 0};
-        double kink = 0;
-        for (int j = 0; j < g->ny; j++)
-            for (int i = 0; i < g->nx; i++) {
-                size_t c = (size_t)j * g->nx + i;
-                if (isnan(fr[c])) continue;
-                layer++;
-                int p3 = fr[c] >= 0.5;
-                if (p3) cls[rs[c]]++;
-                /* kinks: edges to the right and up between period-3 cells of
-                 * different landing class */
-                int ir = i + 1 < g->nx ? i + 1 : (g->periodic ? 0 : -1);
-                int ju = j + 1 < g->ny ? j + 1 : (g->periodic && g->ny > 1 ? 0 : -1);
-                if (ir >= 0) {
-                    size_t d = (size_t)j * g->nx + ir;
-                    if (p3 && fr[d] >= 0.5 && rs[d] != rs[c]) kink += g->dy;
-                }
-                if (ju >= 0 && ju != j) {
-                    size_t d = (size_t)ju * g->nx + i;
-                    if (p3 && fr[d] >= 0.5 && rs[d] != rs[c]) kink += g->dx;
-                }
-            }
+        phase_p3_count pc;
+        phase_period3_count(fr, rs, g->nx, g->ny, g->dx, g->dy, g->periodic, &pc);
+        size_t layer = pc.layer;
         if (!layer) continue;
         if (o->map && (isnan(o->map_at) || (double)r.cycles[q] <= o->map_at)) {
             memcpy(mfr, fr, nc * sizeof *fr);
             memcpy(mrs, rs, nc * sizeof *rs);
             mcyc = r.cycles[q];
         }
-        double tot = (double)(cls[0] + cls[1] + cls[2]) / (double)layer;
+        double tot = (double)(pc.cls[0] + pc.cls[1] + pc.cls[2]) / (double)layer;
         fprintf(csv, "%lld,%.6g,%.4f,%.4f,%.4f,%.4f,%.3f\n", (long long)r.cycles[q],
-                (double)layer * area, tot, (double)cls[0] / (double)layer,
-                (double)cls[1] / (double)layer, (double)cls[2] / (double)layer, kink);
+                (double)layer * area, tot, (double)pc.cls[0] / (double)layer,
+                (double)pc.cls[1] / (double)layer, (double)pc.cls[2] / (double)layer, pc.kink);
         xc[nrow] = (double)r.cycles[q];
         y3[nrow] = tot;
-        for (int k = 0; k < 3; k++) yr[k * cap + nrow] = (double)cls[k] / (double)layer;
+        for (int k = 0; k < 3; k++) yr[k * cap + nrow] = (double)pc.cls[k] / (double)layer;
         nrow++;
         if (tot >= 0.5) {
             if (first < 0) first = r.cycles[q];
@@ -1392,10 +1383,8 @@ static int cmd_period3(sfile *f, const opts *o)
         plot_destroy(p);
     }
     if (!rc && o->map) {
-        if (mcyc < 0) {
-            rc = bad("%s: --map-at %g: no 6-cycle window ends by then (windows end at cycles %lld..%lld)",
-                     sfile_path(f), o->map_at, nrow ? (long long)xc[0] : -1LL,
-                     nrow ? (long long)xc[nrow - 1] : -1LL);
+        if (mcyc < 0) { /* only a layer-less file gets here: the check above passed */
+            rc = failure("period3: no window holds the layer, no map drawn");
             goto done;
         }
         rc = period3_map(o->map, g, mfr, mrs, mcyc, r.smooth);

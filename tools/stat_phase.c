@@ -428,3 +428,28 @@ void phase_period3(const double *const h[6], int64_t cycle0, size_t n, double *f
         res[i] = br;
     }
 }
+
+void phase_period3_count(const double *frac, const int *res, int nx, int ny, double dx,
+                         double dy, int periodic, phase_p3_count *out)
+{
+    memset(out, 0, sizeof *out);
+    for (int j = 0; j < ny; j++)
+        for (int i = 0; i < nx; i++) {
+            size_t c = (size_t)j * nx + i;
+            if (isnan(frac[c])) continue;
+            out->layer++;
+            if (!(frac[c] >= 0.5)) continue;
+            out->cls[res[c]]++;
+            /* edges to the right and up, each counted once */
+            int ir = i + 1 < nx ? i + 1 : (periodic ? 0 : -1);
+            int ju = j + 1 < ny ? j + 1 : (periodic && ny > 1 ? 0 : -1);
+            if (ir >= 0) {
+                size_t d = (size_t)j * nx + ir;
+                if (frac[d] >= 0.5 && res[d] != res[c]) out->kink += dy;
+            }
+            if (ju >= 0 && ju != j) {
+                size_t d = (size_t)ju * nx + i;
+                if (frac[d] >= 0.5 && res[d] != res[c]) out->kink += dx;
+            }
+        }
+}

@@ -107,4 +107,16 @@ int phase_landing_period(const unsigned char *pushed, int64_t cycle0, int n, int
  * NaN and res -1. */
 void phase_period3(const double *const h[6], int64_t cycle0, size_t n, double *frac, int *res);
 
+typedef struct phase_p3_count {
+    size_t layer;               /* cells holding the layer (frac not NaN) */
+    size_t cls[3];              /* of those, period 3 (frac >= 1/2) in each landing class */
+    double kink;                /* sigma: edges between period-3 cells of different class
+                                 * (x edges count dy, y edges dx) */
+} phase_p3_count;
+
+/* Areas and kinks of one window of phase_period3 on an nx x ny grid
+ * (periodic or not, as phase_kink_length). */
+void phase_period3_count(const double *frac, const int *res, int nx, int ny, double dx,
+                         double dy, int periodic, phase_p3_count *out);
+
 #endif
