@@ -188,11 +188,10 @@ fig1213() {
     render $f --layout top,height -o "$out/$f.mp4"
     # How much of the layer lands every third cycle, and on which of the three;
     # maps of the landing classes at the times of the stills.
-    summary $f period3 -o "$out/${f}_period3.csv" --plot "$out/${f}_period3.png"
-    for k in 4 3 2 1; do
-        t=$(echo "$c $k" | awk '{printf "%d", $1 * (5 - $2) / 4}')
-        summary $f period3 -o /dev/null --map "$out/${f}_map_$((5 - k)).png" --map-at "$t"
-    done
+    # One read of the file for the table, the plot and the four maps.
+    ts=$(echo "$c" | awk '{printf "%d,%d,%d,%d", $1 / 4, $1 / 2, $1 * 3 / 4, $1}')
+    summary $f period3 -o "$out/${f}_period3.csv" --plot "$out/${f}_period3.png" \
+        --map "$out/${f}_map_c%d.png" --map-at "$ts"
 }
 
 # Sec. VI: the small periodic box that lands every third cycle (the

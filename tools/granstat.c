@@ -17,6 +17,7 @@
 #include "stat_spec.h"
 
 #include <errno.h>
+#include <limits.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -26,6 +27,7 @@
 #define ERRLEN 1024
 #define PI 3.14159265358979323846
 #define MAX_X 16
+#define MAX_MAPS 16
 
 typedef struct opts {
     const char *file, *cmd, *out, *plot;
@@ -42,7 +44,8 @@ typedef struct opts {
     int before_landing;     /* psd/wavelength: frames just before the layer lands */
     const char *xcol, *ycols, *title, *xlabel, *ylabel;  /* table */
     const char *map;        /* period3: PNG map of the landing classes */
-    double map_at;          /* period3: window (last cycle) of the map; NaN: the last */
+    double map_at[MAX_MAPS]; /* period3: windows (last cycles) of the maps */
+    int nmap_at;            /* 0: one map of the last window */
 } opts;
 
 /* The grid of column quantities: 1D along x (quasi-2D, 2D) or 2D (x, y). */
@@ -100,7 +103,9 @@ static void usage(FILE *f)
 "  --contact D        landings: a grain with z - 1/2 - z_p < D touches the plate\n"
 "                     (default 0.1)\n"
 "  --map FILE         period3: PNG map of the landing classes of one window\n"
-"  --map-at C         period3: the last window ending at or before cycle C\n"
+"  --map-at C[,C2..]  period3: the last window ending at or before cycle C; with\n"
+"                     several cycles (whole numbers, up to 16) one map each, FILE's\n"
+"                     %d replaced by the cycle (--map m_c%d.png --map-at 24,48)\n"
 "                     (default the last window)\n"
 "  --xcol X --ycols A,B  table: column names; --title, --xlabel, --ylabel text\n"
 "  --help             this text\n"
@@ -145,7 +150,7 @@ static int set_number(opts *o, const char *a, const char *v, double d)
         {"--at-phase", &o->at_phase, PHASE}, {"--cell", &o->cell, POSITIVE},
         {"--from", &o->from, NONNEG},        {"--width", &o->width, POSITIVE},
         {"--smooth", &o->smooth, NONNEG},    {"--min-area", &o->min_area, NONNEG},
-        {"--contact", &o->contact, POSITIVE}, {"--map-at", &o->map_at, NONNEG},
+        {"--contact", &o->contact, POSITIVE},
     };
     for (size_t k = 0; k < sizeof num / sizeof num[0]; k++) {
         if (strcmp(a, num[k].name)) continue;
@@ -159,10 +164,53 @@ static int set_number(opts *o, const char *a, const char *v, double d)
     return bad("unknown option %s (see --help)", a);
 }
 
+/* --map-at C or C1,C2,...: the cycles whose windows period3 maps. Several
+ * cycles are whole numbers, each written to the --map name with its "%d"
+ * replaced by the cycle (checked in check_map_name). */
+static int parse_map_at(opts *o, const char *v)
+{
+    char buf[512], *save = NULL;
+    snprintf(buf, sizeof buf, "%s", v);
+    o->nmap_at = 0;
+    for (char *t = strtok_r(buf, ",", &save); t; t = strtok_r(NULL, ",", &save)) {
+        double d;
+        if (o->nmap_at == MAX_MAPS || parse_double(t, &d))
+            return bad("--map-at %s: allowed up to %d cycles separated by commas", v, MAX_MAPS);
+        if (d < 0) return bad("--map-at %s: cycles must be >= 0", v);
+        o->map_at[o->nmap_at++] = d;
+    }
+    if (!o->nmap_at) return bad("--map-at %s: no cycle given", v);
+    if (o->nmap_at > 1)
+        for (int k = 0; k < o->nmap_at; k++)
+            if (o->map_at[k] != floor(o->map_at[k]) || o->map_at[k] > INT_MAX)
+                return bad("--map-at %s: with several cycles each must be a whole number "
+                           "(at most %d)", v, INT_MAX);
+    return 0;
+}
+
+/* With several --map-at cycles the --map name must hold exactly one "%d"
+ * (and no other '%'), the place of the cycle number in each file's name. */
+static int check_map_name(const opts *o)
+{
+    if (!o->map) {
+        if (o->nmap_at) return bad("--map-at needs --map FILE");
+        return 0;
+    }
+    const char *p = strchr(o->map, '%');
+    if (o->nmap_at <= 1) {
+        if (p) return bad("--map %s: '%%' is allowed only with several --map-at cycles", o->map);
+        return 0;
+    }
+    if (!p || p[1] != 'd' || strchr(p + 1, '%'))
+        return bad("--map %s: with several --map-at cycles the name needs one %%d for the cycle "
+                   "(e.g. map_c%%d.png)", o->map);
+    return 0;
+}
+
 static int parse_args(int argc, char **argv, opts *o)
 {
     memset(o, 0, sizeof *o);
-    o->at_phase = o->smooth = o->min_area = o->map_at = NAN;
+    o->at_phase = o->smooth = o->min_area = NAN;
     o->width = 10;
     o->contact = 0.1;
     int pos = 0;
@@ -208,6 +256,9 @@ static int parse_args(int argc, char **argv, opts *o)
                 o->nx_list++;
             }
             if (!o->nx_list) return bad("--x %s: no position given", v);
+        } else if (!strcmp(a, "--map-at")) {
+            int r = parse_map_at(o, v);
+            if (r) return r;
         } else {
             if (parse_double(v, &d)) return bad("%s %s: not a number", a, v);
             int r = set_number(o, a, v, d);
@@ -219,7 +270,7 @@ static int parse_args(int argc, char **argv, opts *o)
                             "period3)", o->file);
     const char *cmds[] = {"psd", "wavelength", "com", "landings", "phase", "bubbles", "period3", "table"};
     for (size_t k = 0; k < sizeof cmds / sizeof cmds[0]; k++)
-        if (!strcmp(o->cmd, cmds[k])) return 0;
+        if (!strcmp(o->cmd, cmds[k])) return check_map_name(o);
     return bad("unknown command '%s' (psd, wavelength, com, landings, phase, bubbles, period3, "
                "table)", o->cmd);
 }
@@ -1289,11 +1340,14 @@ static int cmd_period3(sfile *f, const opts *o)
     int64_t first_end = -1;
     for (int64_t q = 5; q < r.m && first_end < 0; q++)
         if (r.cycles[q] - r.cycles[q - 5] == 5) first_end = r.cycles[q];
-    if (o->map && !isnan(o->map_at) && (first_end < 0 || (double)first_end > o->map_at)) {
-        phase_run_free(&r);
-        return bad("%s: --map-at %g: no 6-cycle window ends by then (the first ends at cycle %lld)",
-                   sfile_path(f), o->map_at, (long long)first_end);
-    }
+    for (int k = 0; o->map && k < o->nmap_at; k++)
+        if (first_end < 0 || (double)first_end > o->map_at[k]) {
+            phase_run_free(&r);
+            return bad("%s: --map-at %g: no 6-cycle window ends by then (the first ends at cycle "
+                       "%lld)", sfile_path(f), o->map_at[k], (long long)first_end);
+        }
+    /* One map for the last window when no --map-at is given. */
+    int nmaps = o->map ? (o->nmap_at ? o->nmap_at : 1) : 0;
     const grid *g = &r.s.g;
     size_t nc = (size_t)g->nx * g->ny;
     double *fr = malloc(nc * sizeof *fr);
@@ -1301,9 +1355,12 @@ static int cmd_period3(sfile *f, const opts *o)
     size_t cap = (size_t)r.m;
     double *xc = malloc(cap * sizeof *xc), *y3 = malloc(cap * sizeof *y3);
     double *yr = malloc(3 * cap * sizeof *yr);
-    double *mfr = malloc(nc * sizeof *mfr);
-    int *mrs = malloc(nc * sizeof *mrs);
-    int64_t mcyc = -1;
+    /* The windows of the maps, kept while the windows are walked in order. */
+    size_t nm = nmaps ? (size_t)nmaps : 1;
+    double *mfr = malloc(nm * nc * sizeof *mfr);
+    int *mrs = malloc(nm * nc * sizeof *mrs);
+    int64_t mcyc[MAX_MAPS];
+    for (int k = 0; k < MAX_MAPS; k++) mcyc[k] = -1;
     int cl = 0;
     FILE *csv = NULL;
     size_t nrow = 0;
@@ -1332,11 +1389,12 @@ static int cmd_period3(sfile *f, const opts *o)
         phase_period3_count(fr, rs, g->nx, g->ny, g->dx, g->dy, g->periodic, &pc);
         size_t layer = pc.layer;
         if (!layer) continue;
-        if (o->map && (isnan(o->map_at) || (double)r.cycles[q] <= o->map_at)) {
-            memcpy(mfr, fr, nc * sizeof *fr);
-            memcpy(mrs, rs, nc * sizeof *rs);
-            mcyc = r.cycles[q];
-        }
+        for (int k = 0; k < nmaps; k++)
+            if (!o->nmap_at || (double)r.cycles[q] <= o->map_at[k]) {
+                memcpy(mfr + k * nc, fr, nc * sizeof *fr);
+                memcpy(mrs + k * nc, rs, nc * sizeof *rs);
+                mcyc[k] = r.cycles[q];
+            }
         double tot = (double)(pc.cls[0] + pc.cls[1] + pc.cls[2]) / (double)layer;
         fprintf(csv, "%lld,%.6g,%.4f,%.4f,%.4f,%.4f,%.3f\n", (long long)r.cycles[q],
                 (double)layer * area, tot, (double)pc.cls[0] / (double)layer,
@@ -1382,12 +1440,17 @@ static int cmd_period3(sfile *f, const opts *o)
         if (plot_write_png(p, o->plot, err, sizeof err)) rc = failure(err);
         plot_destroy(p);
     }
-    if (!rc && o->map) {
-        if (mcyc < 0) { /* only a layer-less file gets here: the check above passed */
+    for (int k = 0; !rc && k < nmaps; k++) {
+        if (mcyc[k] < 0) { /* only a layer-less file gets here: the check above passed */
             rc = failure("period3: no window holds the layer, no map drawn");
             goto done;
         }
-        rc = period3_map(o->map, g, mfr, mrs, mcyc, r.smooth);
+        char path[4096];
+        if (o->nmap_at > 1) /* check_map_name: one %d and no other '%' */
+            snprintf(path, sizeof path, o->map, (int)o->map_at[k]);
+        else
+            snprintf(path, sizeof path, "%s", o->map);
+        rc = period3_map(path, g, mfr + k * nc, mrs + k * nc, mcyc[k], r.smooth);
     }
 done:
     if (csv) finish_csv(csv, cl, o->out);

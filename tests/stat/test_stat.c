@@ -181,6 +181,21 @@ static int run(char *out, size_t outlen, const char *fmt, ...)
     return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
 
+/* 1 when files a and b hold the same bytes. */
+static int same_file(const char *a, const char *b)
+{
+    FILE *fa = fopen(a, "rb"), *fb = fopen(b, "rb");
+    int same = fa && fb;
+    while (same) {
+        int ca = fgetc(fa), cb = fgetc(fb);
+        if (ca != cb) same = 0;
+        if (ca == EOF || cb == EOF) break;
+    }
+    if (fa) fclose(fa);
+    if (fb) fclose(fb);
+    return same;
+}
+
 static double value_after(const char *text, const char *key)
 {
     const char *p = strstr(text, key);
@@ -585,6 +600,33 @@ static void test_period3_cli(void **state)
     assert_int_equal(run(out, sizeof out, "'%s' period3 -o /dev/null --map '%s' --map-at 3", path,
                          png), 2);
     assert_non_null(strstr(out, "--map-at 3"));
+    /* Several windows in one read: one map per cycle, named by the %d; the
+     * map of cycle 12 is the same picture as the single map above. */
+    char pat[512], m12[512], m20[512];
+    tmp_path(pat, sizeof pat, "p3m_c%d.png");
+    snprintf(m12, sizeof m12, pat, 12);
+    snprintf(m20, sizeof m20, pat, 20);
+    remove(m12);
+    remove(m20);
+    assert_int_equal(run(out, sizeof out, "'%s' period3 --smooth 5 -o /dev/null --map '%s' "
+                         "--map-at 12,20", path, pat), 0);
+    assert_true(same_file(png, m12));
+    FILE *p20 = fopen(m20, "rb");
+    assert_non_null(p20);
+    fclose(p20);
+    /* Several cycles need a %d in the name; a %d needs several cycles; a
+     * fractional cycle in a list is refused; each with exit 2 and the value. */
+    assert_int_equal(run(out, sizeof out, "'%s' period3 -o /dev/null --map '%s' --map-at 12,20",
+                         path, png), 2);
+    assert_non_null(strstr(out, "%d"));
+    assert_int_equal(run(out, sizeof out, "'%s' period3 -o /dev/null --map '%s' --map-at 12",
+                         path, pat), 2);
+    assert_non_null(strstr(out, "--map"));
+    assert_int_equal(run(out, sizeof out, "'%s' period3 -o /dev/null --map '%s' --map-at 12,7.5",
+                         path, pat), 2);
+    assert_non_null(strstr(out, "12,7.5"));
+    assert_int_equal(run(out, sizeof out, "'%s' period3 -o /dev/null --map-at 12", path), 2);
+    assert_non_null(strstr(out, "--map-at needs --map"));
 }
 
 static void test_landing_period(void **state)
