@@ -221,6 +221,26 @@ static void field_store(const char *path, int nx, int ny, int frames, const floa
     write_store(path, &y);
 }
 
+/* Store field (frames of nx x ny cells; freed here) as NAME.h5, run
+ * "granstat NAME.h5 ARGS -o NAME.csv" (exit 0 asserted; its stdout in out),
+ * and return the CSV opened past its header line; the store's path in path. */
+static FILE *field_run_csv(const char *name, int nx, int ny, int frames, float *field,
+                           const char *args, char *path, size_t plen, char *out, size_t outlen)
+{
+    char file[128], csv[512], header[512];
+    snprintf(file, sizeof file, "%s.h5", name);
+    tmp_path(path, plen, file);
+    snprintf(file, sizeof file, "%s.csv", name);
+    tmp_path(csv, sizeof csv, file);
+    field_store(path, nx, ny, frames, field);
+    free(field);
+    assert_int_equal(run(out, outlen, "'%s' %s -o '%s'", path, args, csv), 0);
+    FILE *f = fopen(csv, "r");
+    assert_non_null(f);
+    assert_non_null(fgets(header, sizeof header, f));
+    return f;
+}
+
 /* ------------------------------------------------------------ tests */
 
 /* Quasi-2D layer Lx = 200, Ly = 1 whose top surface is 6 + 1.5 sin(2 pi x / lambda):
@@ -343,17 +363,10 @@ static void test_bubble_shrinking(void **state)
                 field[((size_t)c * ny + j) * nx + i] = (float)(3 + (c % 2 ? -1 : 1) * A * s);
             }
     }
-    char path[512], csv[512], out[16384];
-    tmp_path(path, sizeof path, "bubble.h5");
-    tmp_path(csv, sizeof csv, "bubble.csv");
-    field_store(path, nx, ny, C, field);
-    free(field);
-    assert_int_equal(run(out, sizeof out, "'%s' bubbles --smooth 0 --min-area 2 -o '%s'", path, csv), 0);
+    char path[512], out[16384];
+    FILE *f = field_run_csv("bubble", nx, ny, C, field, "bubbles --smooth 0 --min-area 2", path,
+                            sizeof path, out, sizeof out);
     assert_non_null(strstr(out, "0 nucleated"));
-    FILE *f = fopen(csv, "r");
-    assert_non_null(f);
-    char line[256];
-    assert_non_null(fgets(line, sizeof line, f)); /* header */
     double sc = 0, sr = 0, scc = 0, scr = 0;
     int m = 0, last = -1;
     long long cyc;
@@ -554,16 +567,9 @@ static void test_period3_cli(void **state)
                     h = 3 - 0.7 * cos(2 * PI * (double)((c - (i < 30 ? 0 : 1)) % 3) / 3.0);
                 fld[((size_t)c * NY + j) * NX + i] = (float)h;
             }
-    char path[512], csv[512], out[16384];
-    tmp_path(path, sizeof path, "p3.h5");
-    tmp_path(csv, sizeof csv, "p3.csv");
-    field_store(path, NX, NY, C, fld);
-    free(fld);
-    assert_int_equal(run(out, sizeof out, "'%s' period3 --smooth 5 -o '%s'", path, csv), 0);
-    FILE *f = fopen(csv, "r");
-    assert_non_null(f);
-    char line[512];
-    assert_non_null(fgets(line, sizeof line, f));
+    char path[512], out[16384], line[512];
+    FILE *f = field_run_csv("p3", NX, NY, C, fld, "period3 --smooth 5", path, sizeof path, out,
+                            sizeof out);
     int early = 0, late = 0;
     while (fgets(line, sizeof line, f)) {
         long long cyc;
