@@ -2,7 +2,7 @@
 # sweep.sh: parameter sweeps of Moon et al., PRE 65, 011301 (2002), with
 # gransim + granstat (docs/GRANSTAT.md).
 #
-#   tools/sweep.sh [--small] [--part a|b] [--cycles N] [--gammas "G1 G2 ..."]
+#   tools/sweep.sh [--small] [--part a|b|c] [--cycles N] [--gammas "G1 G2 ..."]
 #                  [--build DIR] OUTDIR
 #
 # (a) wavelength against f* at N = 6, f* = 0.4, 0.6, 0.8, 1.0, in the f/2
@@ -12,12 +12,18 @@
 #     f* = 0.9 (the paper: Gamma_pb = 6.7), Gamma = 6.0 .. 7.6:
 #     OUTDIR/bubbles.csv (nucleations per cycle per sigma^2, lifetimes, kink
 #     length, fraction of the layer pushed every other cycle) and bubbles.png.
+# (c) the same census in 3D: a periodic 60 x 60 layer with the parameters of
+#     the paper's Fig. 4(b)/(d) (N = 8, f* = 0.85; the paper's simulation has
+#     no bubble at Gamma = 7.0 and bubbles at 7.2), Gamma = 7.2, 7.4, 7.6:
+#     OUTDIR/bubbles3d.csv. Not part of the default (a and b): --part c.
 #
 # Full sizes: (a) quasi-2D 400 x 10, 200 cycles per f* (~10 CPU-s per cycle,
 # ~2 CPU-hours); (b) 1000 x 10, 400 cycles per Gamma (~6 CPU-s per cycle, ~6
-# CPU-hours). --small: (a) 160 x 4, 30 cycles; (b) 200 x 4, 40 cycles, Gamma =
-# 6.0, 6.4, 6.8, 7.2, 7.6 (2.6 CPU-minutes in all, measured). --cycles N
-# replaces the cycles per run of either part, --gammas the Gamma list of (b)
+# CPU-hours); (c) 80 cycles per Gamma (~7-8 CPU-s per cycle, ~30 CPU-minutes).
+# --small: (a) 160 x 4, 30 cycles; (b) 200 x 4, 40 cycles, Gamma = 6.0, 6.4,
+# 6.8, 7.2, 7.6 (2.6 CPU-minutes in all, measured); (c) 40 x 40, 30 cycles,
+# Gamma = 7.2, 7.6. --cycles N
+# replaces the cycles per run of any part, --gammas the Gamma list of (b) or (c)
 # (a census at fewer cycles or Gammas costs in proportion; its rate has a
 # Poisson error of 1/sqrt(nucleations)). Runs go one after another (the
 # machine is shared).
@@ -35,7 +41,7 @@ while [ $# -gt 0 ]; do
     case $1 in
         --small) small=1 ;;
         --part) shift; part=${1:-}
-                case $part in a|b) ;; *) echo "sweep.sh: --part $part: allowed a or b" >&2; exit 2 ;; esac ;;
+                case $part in a|b|c) ;; *) echo "sweep.sh: --part $part: allowed a, b or c" >&2; exit 2 ;; esac ;;
         --build) shift; build=${1:-} ;;
         --cycles) shift; cycles=${1:-}
                   case $cycles in ''|*[!0-9]*|0) echo "sweep.sh: --cycles '$cycles': allowed a whole number >= 4" >&2; exit 2 ;; esac
@@ -46,7 +52,7 @@ while [ $# -gt 0 ]; do
                           { echo "sweep.sh: --gammas '$gammas_opt': allowed numbers separated by spaces, e.g. \"6.0 6.6 7.2\"" >&2; exit 2; }
                   done
                   [ -n "$gammas_opt" ] || { echo "sweep.sh: --gammas '': allowed numbers separated by spaces" >&2; exit 2; } ;;
-        -h|--help) sed -n '2,28p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+        -h|--help) sed -n '2,35p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
         -*) echo "sweep.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
         *) [ -z "$out" ] || { echo "sweep.sh: more than one OUTDIR" >&2; exit 2; }; out=$1 ;;
     esac
@@ -136,6 +142,45 @@ part_b() {
     column -s, -t "$csv" >&2 2>/dev/null || cat "$csv" >&2
 }
 
+# (c) 3D census: periodic box with the parameters of Fig. 4(b)/(d), stored as
+# fields only (the census reads the mean-height field).
+part_c() {
+    if [ $small -eq 1 ]; then l=40; cyc=30; gammas="7.2 7.6"
+    else l=60; cyc=80; gammas="7.2 7.4 7.6"; fi
+    [ -z "$cycles" ] || cyc=$cycles
+    [ -z "$gammas_opt" ] || gammas=$gammas_opt
+    csv=$out/bubbles3d.csv
+    echo "gamma,nucleations,rate_per_cycle_area,completed,mean_life,mean_max_area,kink_length,bubbles_at_start,background_flips" > "$csv"
+    for g in $gammas; do
+        name=pb3d_g$g
+        echo "sweep.sh: (c) Gamma = $g (3D periodic $l x $l, N = 8, f* = 0.85, $cyc cycles)" >&2
+        h5=$out/$name.h5
+        if ! "$GSIM" "$here/assets/scenes/fig4d.ini" -o "$h5" --force --quiet \
+            --set layer.geometry=periodic --set layer.lx=$l --set layer.ly=$l \
+            --set drive.gamma=$g --set run.cycles=$cyc --set output.views=height \
+            2> "$out/$name.err"; then
+            echo "sweep.sh: $name: gransim failed: $(tail -1 "$out/$name.err")" >&2
+            status=1
+            continue
+        fi
+        # The start-up transient: the first 10 cycles (a quarter of a short run).
+        from=10
+        [ "$cyc" -ge 40 ] || from=$((cyc / 4))
+        "$GSTAT" "$h5" bubbles --from $from -o "$out/$name.bubbles.csv" > "$out/$name.txt" || status=1
+        nuc=$(grep -o '[0-9]* nucleated' "$out/$name.txt" | awk '{print $1}')
+        rate=$(value "nucleation rate:" "$out/$name.txt")
+        comp=$(grep -o 'completed lifetimes: [0-9]*' "$out/$name.txt" | awk '{print $3}')
+        life=$(grep -o 'mean [-0-9.naif]* cycles' "$out/$name.txt" | awk '{print $2}')
+        area=$(value "mean largest area" "$out/$name.txt")
+        kink=$(value "mean kink length per cycle:" "$out/$name.txt")
+        start=$(grep -o '[0-9]* at start' "$out/$name.txt" | awk '{print $1}')
+        flips=$(value "background phase flips:" "$out/$name.txt")
+        echo "$g,$nuc,$rate,$comp,$life,$area,$kink,$start,$flips" >> "$csv"
+    done
+    column -s, -t "$csv" >&2 2>/dev/null || cat "$csv" >&2
+}
+
 case $part in *a*) part_a ;; esac
 case $part in *b*) part_b ;; esac
+case $part in c) part_c ;; esac
 exit $status
