@@ -1127,6 +1127,42 @@ static int phase_field(const phase_run *r, int64_t q, double *s)
     return phase_smooth(s, g->nx, g->ny, rx, ry, g->periodic) ? -1 : 0;
 }
 
+/* How the bubbles seen in >= SHRINK_MIN_ROWS cycles shrink (phase_shrink_fit,
+ * Sec. V): a line per bubble (the first SHRINK_LIST), then the mean rate of
+ * area and the D of v = D kappa it implies (dA/dt = -2 pi D for a circle). */
+enum { SHRINK_MIN_ROWS = 5, SHRINK_LIST = 20 };
+static int shrink_summary(const phase_tracker *tr)
+{
+    size_t nr;
+    const phase_row *rows = phase_tracker_rows(tr, &nr);
+    phase_shrink *sh = malloc((nr + 1) * sizeof *sh);
+    if (!sh) return failure("out of memory");
+    int k = phase_shrink_fit(rows, nr, SHRINK_MIN_ROWS, sh, nr + 1);
+    if (k < 0) { free(sh); return failure("out of memory"); }
+    double mean = 0, ra = 0, rr = 0;
+    for (int i = 0; i < k; i++) {
+        if (i < SHRINK_LIST)
+            summary("bubble %d: cycles %lld-%lld, area %.4g -> %.4g sigma^2: dA/dc = %.3g sigma^2 "
+                    "per cycle (r^2 %.3f), d sqrt(A/pi)/dc = %.3g sigma per cycle (r^2 %.3f)",
+                    sh[i].id, (long long)sh[i].first, (long long)sh[i].last, sh[i].a_first,
+                    sh[i].a_last, sh[i].area_slope, sh[i].area_r2, sh[i].radius_slope,
+                    sh[i].radius_r2);
+        mean += sh[i].area_slope / k;
+        ra += sh[i].area_r2 / k;
+        rr += sh[i].radius_r2 / k;
+    }
+    if (k > SHRINK_LIST) summary("(%d more bubbles fitted)", k - SHRINK_LIST);
+    if (k)
+        summary("shrinking, %d bubbles seen in >= %d cycles: mean dA/dc = %.3g sigma^2 per cycle "
+                "(mean r^2 %.3f; of sqrt(A/pi) %.3f); curvature-driven kinks (v = D kappa) give "
+                "a constant dA/dt = -2 pi D: D = %.3g sigma^2 per cycle", k, SHRINK_MIN_ROWS,
+                mean, ra, rr, -mean / (2 * PI));
+    else
+        summary("shrinking: no bubble seen in >= %d cycles", SHRINK_MIN_ROWS);
+    free(sh);
+    return 0;
+}
+
 static int cmd_phase(sfile *f, const opts *o, int bubbles)
 {
     const sfile_info *in = sfile_get_info(f);
@@ -1212,6 +1248,9 @@ static int cmd_phase(sfile *f, const opts *o, int bubbles)
         summary("nucleation rate: %.4g per cycle per sigma^2 (box area %.6g)", cen.rate, cen.box_area);
         summary("completed lifetimes: %d, mean %.3g cycles; mean largest area %.4g sigma^2",
                 cen.completed, cen.mean_life, cen.mean_max_area);
+        rc = shrink_summary(tr);
+        if (rc) goto done;
+        rc = 1;
     }
     rc = finish_csv(csv, cl, o->out);
     csv = NULL;

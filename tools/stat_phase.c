@@ -453,3 +453,66 @@ void phase_period3_count(const double *frac, const int *res, int nx, int ny, dou
             }
         }
 }
+
+/* Least-squares line y = a + b x from the sums of n points; r^2 = 0 when y
+ * does not vary (a constant fits exactly but explains nothing). */
+static void fit_line(double n, double sx, double sxx, double sy, double syy, double sxy,
+                     double *slope, double *r2)
+{
+    double vx = n * sxx - sx * sx, vy = n * syy - sy * sy, cxy = n * sxy - sx * sy;
+    *slope = vx > 0 ? cxy / vx : NAN;
+    *r2 = vx > 0 && vy > 0 ? cxy * cxy / (vx * vy) : 0.0;
+}
+
+int phase_shrink_fit(const phase_row *rows, size_t n, int min_rows, phase_shrink *out,
+                     size_t cap)
+{
+    if (min_rows < 3)
+        min_rows = 3;
+    int maxid = 0;
+    for (size_t i = 0; i < n; i++)
+        if (rows[i].id > maxid)
+            maxid = rows[i].id;
+    /* Per id: count, sums of c, c^2, A, A^2, cA, R, R^2, cR (c relative to
+     * the bubble's first cycle, for conditioning). */
+    enum { N, SC, SCC, SA, SAA, SCA, SR, SRR, SCR, NS };
+    double *sum = calloc((size_t)(maxid + 1) * NS, sizeof *sum);
+    phase_shrink *b = calloc((size_t)maxid + 1, sizeof *b);
+    if (!sum || !b) {
+        free(sum);
+        free(b);
+        return -1;
+    }
+    for (size_t i = 0; i < n; i++) {
+        const phase_row *r = &rows[i];
+        if (r->id < 1)
+            continue;
+        phase_shrink *q = &b[r->id];
+        double *s = sum + (size_t)r->id * NS;
+        if (!q->n) {
+            q->id = r->id;
+            q->first = r->cycle;
+            q->a_first = r->area;
+        }
+        q->n++;
+        q->last = r->cycle;
+        q->a_last = r->area;
+        double c = (double)(r->cycle - q->first), a = r->area, rad = sqrt(r->area / PI);
+        s[N] += 1; s[SC] += c; s[SCC] += c * c;
+        s[SA] += a; s[SAA] += a * a; s[SCA] += c * a;
+        s[SR] += rad; s[SRR] += rad * rad; s[SCR] += c * rad;
+    }
+    size_t k = 0;
+    for (int id = 1; id <= maxid && k < cap; id++) {
+        phase_shrink *q = &b[id];
+        if (q->n < min_rows)
+            continue;
+        const double *s = sum + (size_t)id * NS;
+        fit_line(s[N], s[SC], s[SCC], s[SA], s[SAA], s[SCA], &q->area_slope, &q->area_r2);
+        fit_line(s[N], s[SC], s[SCC], s[SR], s[SRR], s[SCR], &q->radius_slope, &q->radius_r2);
+        out[k++] = *q;
+    }
+    free(sum);
+    free(b);
+    return (int)k;
+}

@@ -119,4 +119,27 @@ typedef struct phase_p3_count {
 void phase_period3_count(const double *frac, const int *res, int nx, int ny, double dx,
                          double dy, int periodic, phase_p3_count *out);
 
+/* How each bubble shrinks (Sec. V). A kink whose speed is proportional to its
+ * curvature (the paper's effective surface tension, v = D kappa) shrinks a
+ * circular bubble at a constant rate of area, dA/dt = -2 pi D, whatever its
+ * size; a kink moving at a constant speed c shrinks the equivalent radius
+ * sqrt(A/pi) at a constant rate instead. Both least-squares lines are fitted
+ * against cycle, and their r^2 say which law the bubble follows. */
+typedef struct phase_shrink {
+    int id;
+    int n;                      /* rows (cycles) fitted */
+    int64_t first, last;        /* cycles of the first and last row */
+    double a_first, a_last;     /* areas there, sigma^2 */
+    double area_slope;          /* dA/dc, sigma^2 per cycle */
+    double area_r2;             /* r^2 of the line A(c) */
+    double radius_slope;        /* d sqrt(A/pi)/dc, sigma per cycle */
+    double radius_r2;           /* r^2 of the line sqrt(A/pi)(c) */
+} phase_shrink;
+
+/* Fit every bubble of rows[0..n) (phase_tracker_rows) seen in at least
+ * min_rows cycles (>= 3); at most cap of them, in order of id, into out.
+ * Returns how many were fitted, or -1 when out of memory. */
+int phase_shrink_fit(const phase_row *rows, size_t n, int min_rows, phase_shrink *out,
+                     size_t cap);
+
 #endif

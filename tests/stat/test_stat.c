@@ -394,6 +394,14 @@ static void test_bubble_shrinking(void **state)
     double slope = (m * scr - sc * sr) / (m * scc - sc * sc);
     assert_true(m >= 10);
     assert_true(fabs(slope + v) < 0.05);
+    /* granstat's own fit (all its cycles, the smallest radii too): the
+     * radius falls at a constant rate here, so the radius line fits better
+     * than the area line. Same ~0.05 tolerance: the last radii, 1-3 cells,
+     * carry the largest relative error but weigh little in 16 points. */
+    double rs = value_after(out, "d sqrt(A/pi)/dc = ");
+    double r2a = value_after(out, "per cycle (r^2 "), r2r = value_after(out, "sigma per cycle (r^2 ");
+    assert_true(fabs(rs + v) < 0.05);
+    assert_true(r2r > r2a);
     /* Gone when R < ~1: the last cycle with >= 2 cells is 15 (R = 1.25 holds the
      * 4 cells about the centre); the stagger needs cycle c + 1, so the last
      * analysed cycle is C - 2 = 20. */
@@ -497,6 +505,46 @@ static void test_tracker_census(void **state)
     assert_true(fabs(cen.mean_max_area - 160) < 1e-12); /* 16 cells of 1 x 10 at birth */
     assert_true(fabs(cen.rate - 1.0 / 19 / 1000) < 1e-15);
     phase_tracker_destroy(t);
+}
+
+/* Shrink fits on exact rows: a bubble whose area falls at 40 sigma^2 per
+ * cycle (curvature-driven), one whose radius falls at 0.5 sigma per cycle
+ * (constant kink speed), one of constant area, and one seen in too few
+ * cycles. The lines are exact, so the slopes are to rounding (1e-9). */
+static void test_shrink_fit(void **state)
+{
+    (void)state;
+    phase_row rows[128];
+    size_t n = 0;
+    for (int c = 10; c <= 30; c++) {
+        rows[n++] = (phase_row){c, 1, 1000.0 - 40.0 * (c - 10), 5, 5};
+        if (c <= 25) {
+            double R = 15.0 - 0.5 * (c - 10);
+            rows[n++] = (phase_row){c, 2, PI * R * R, 40, 40};
+        }
+        rows[n++] = (phase_row){c, 3, 300.0, 60, 5};
+        if (c < 14) rows[n++] = (phase_row){c, 4, 200.0 - c, 20, 60};
+    }
+    phase_shrink sh[8];
+    int k = phase_shrink_fit(rows, n, 5, sh, 8);
+    assert_int_equal(k, 3);
+    assert_int_equal(sh[0].id, 1);
+    assert_int_equal(sh[0].n, 21);
+    assert_true(sh[0].first == 10 && sh[0].last == 30);
+    assert_true(fabs(sh[0].area_slope + 40.0) < 1e-9);
+    assert_true(fabs(sh[0].area_r2 - 1.0) < 1e-12);
+    assert_true(sh[0].radius_r2 < sh[0].area_r2);
+    assert_int_equal(sh[1].id, 2);
+    assert_true(fabs(sh[1].radius_slope + 0.5) < 1e-9);
+    assert_true(fabs(sh[1].radius_r2 - 1.0) < 1e-12);
+    assert_true(sh[1].area_r2 < sh[1].radius_r2);
+    assert_true(fabs(sh[1].a_first - PI * 225.0) < 1e-9);
+    assert_int_equal(sh[2].id, 3);
+    assert_true(fabs(sh[2].area_slope) < 1e-12);
+    assert_true(sh[2].area_r2 == 0.0);
+    /* cap: only the first fitted bubble */
+    assert_int_equal(phase_shrink_fit(rows, n, 5, sh, 1), 1);
+    assert_int_equal(sh[0].id, 1);
 }
 
 /* Landing period from a string of pushed cycles ('P') and free ones ('.'):
@@ -691,6 +739,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_two_domains_kinks),
         cmocka_unit_test(test_tracker_periodic_centroid),
         cmocka_unit_test(test_tracker_census),
+        cmocka_unit_test(test_shrink_fit),
         cmocka_unit_test(test_landing_period),
         cmocka_unit_test(test_period3),
         cmocka_unit_test(test_period3_cli),
