@@ -175,6 +175,14 @@ fig11() {
         last=$(ls "$out/${f}_frames" | tail -1) && cp "$out/${f}_frames/$last" "$out/$f.png"
     rm -rf "$out/${f}_frames"
     [ "$1" = a ] && summary $f phase -o "$out/${f}_phase.csv" --plot "$out/${f}_kinks.png"
+    # 3D: the domains left by the step down in Gamma shrink; their areas
+    # against cycle and the shrink fits (Sec. V), from 2 cycles after the step.
+    if [ "$1" = b ]; then
+        ini=$scenes/$f.ini
+        [ $small -eq 1 ] && ini=$scenes/${f}_small.ini
+        from=$(grep -o 'until [0-9]*' "$ini" | head -1 | awk '{print $2 + 2}')
+        summary $f bubbles --from "${from:-0}" -o "$out/${f}_bubbles.csv" --plot "$out/${f}_bubbles.png"
+    fi
 }
 
 fig1213() {
