@@ -178,6 +178,14 @@ static void clear_acc(fields *f)
 
 static int finite3(const float *p) { return isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]); }
 
+/* The strip of the space-time plot: the paper's Fig. 11(b) is a cut along a
+ * bubble's diameter, not an average over the whole box. */
+static int in_strip(const fields *f, const float *p)
+{
+    return f->g.strip_width <= 0.0 || f->g.dimension == 2 ||
+           fabs((double)p[1] - f->g.strip_y) < 0.5 * f->g.strip_width;
+}
+
 /* One pass over the grains: column sums and maxima, x-bin sums. The
  * velocity sums (a sqrt per grain) only when a momentum or spacetime field
  * is asked for: the top and height views need the positions alone. */
@@ -200,8 +208,10 @@ static void accumulate(fields *f, size_t n, const float *pos, const float *vel)
         if (v && sums_v) {
             f->sumph[c] += sqrt((double)v[0] * v[0] + (double)v[1] * v[1]);
             f->sumpz[c] += v[2];
-            f->xcnt[i] += 1.0;
-            f->xsum[i] += v[0];
+            if (in_strip(f, p)) {
+                f->xcnt[i] += 1.0;
+                f->xsum[i] += v[0];
+            }
         }
     }
 }

@@ -40,7 +40,8 @@ enum fields_which {
     FIELDS_MEAN_HEIGHT,        /* [ny][nx] mean z - z_p, NaN where empty */
     FIELDS_MOMENTUM_H,         /* [ny][nx] mean sqrt(vx^2 + vy^2), NaN where empty */
     FIELDS_MOMENTUM_Z,         /* [ny][nx] mean vz, NaN where empty */
-    FIELDS_SPACETIME_PX,       /* [nx] mean vx of grains with x in the bin, NaN where empty */
+    FIELDS_SPACETIME_PX,       /* [nx] mean vx of grains with x in the bin and
+                                * |y - strip_y| < strip_width/2, NaN where empty */
     FIELDS_SLAB_POSITION,      /* [nslab][3] grains with |y - slab_y| < w/2, NaN padded */
     FIELDS_SLAB_VELOCITY,      /* [nslab][3] their velocities, NaN padded */
     FIELDS_COUNT
@@ -53,6 +54,8 @@ typedef struct fields_geom {
     double cell;        /* [output] field_cell (sigma), > 0 */
     double slab_y;      /* side view: slab centre in y */
     double slab_width;  /* side view: slab thickness; <= 0 takes every grain */
+    double strip_y;     /* spacetime: centre in y of the strip averaged */
+    double strip_width; /* spacetime: its width; <= 0 (or unset) takes every grain */
     size_t slab_max;    /* rows of the slab arrays; 0 = 1.5 x the first frame's count
                            (known after the first fields_compute: a store declaring
                            its slab datasets calls that first, or sets slab_max) */

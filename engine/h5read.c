@@ -313,6 +313,8 @@ static void read_params(h5r *f)
     in->field_cell = attr_double(h, "/parameters/output", "field_cell", 1.0);
     in->slab_y = attr_double(h, "/parameters/output", "slab_y", 0.0);
     in->slab_width = attr_double(h, "/parameters/output", "slab_width", 1e9);
+    in->spacetime_y = attr_double(h, "/parameters/output", "spacetime_y", 0.0);
+    in->spacetime_width = attr_double(h, "/parameters/output", "spacetime_width", 1e9);
     in->gamma = attr_double(h, "/parameters/drive", "gamma", NAN);
     in->fstar = attr_double(h, "/parameters/drive", "fstar", NAN);
     in->period = attr_double(h, "/parameters/drive", "period", NAN);

@@ -56,6 +56,7 @@ typedef struct h5r_info {
     int cylinder;           /* geometry = cylinder (no geometry: a (D, D, 0) box) */
     double lx, ly;          /* /parameters/layer (cylinder: D), else the box edges */
     double field_cell, slab_y, slab_width; /* /parameters/output (defaults 1, 0, 1e9) */
+    double spacetime_y, spacetime_width;   /* /parameters/output (defaults 0, 1e9) */
     double gamma, fstar, depth, period;    /* NaN when the file does not say */
     size_t particles;       /* n, else particles_actual (see read_params) */
 } h5r_info;

@@ -111,6 +111,10 @@ static const keydef KEYS[] = {
     {"output", "slab_y", K_REAL, OFF(slab_y), -1e6, 1e6, 0, "0", NULL, "side view: slab centre in y"},
     {"output", "slab_width", K_REAL, OFF(slab_width), 0, 1e10, 1, "1e9", NULL,
      "side view: slab thickness in y (default: the whole layer)"},
+    {"output", "spacetime_y", K_REAL, OFF(spacetime_y), -1e6, 1e6, 0, "0", NULL,
+     "spacetime view: centre in y of the strip whose <p_x>(x) is stored (a cut through a bubble, as Fig. 11b)"},
+    {"output", "spacetime_width", K_REAL, OFF(spacetime_width), 0, 1e10, 1, "1e9", NULL,
+     "spacetime view: width in y of that strip (default: the whole layer)"},
 };
 
 #define NKEYS (sizeof KEYS / sizeof KEYS[0])
@@ -446,6 +450,22 @@ static void inherit(scene_material *m, const scene_material *g)
         m->beta0 = g->beta0;
 }
 
+/* A side-view slab or space-time strip [c - w/2, c + w/2] in y that misses
+ * the layer would give an empty picture, not an error: refuse it. */
+static int check_cut(const scene *s, const char *where, const char *kc, double c, const char *kw,
+                     double w, char *err, size_t errlen)
+{
+    if (s->dimension == 2 || s->geometry == SCENE_HARDSPHERE)
+        return 0;
+    double lo = s->geometry == SCENE_CYLINDER ? -0.5 * s->diameter : 0.0;
+    double hi = lo + (s->geometry == SCENE_CYLINDER ? s->diameter : s->ly);
+    if (c + 0.5 * w > lo && c - 0.5 * w < hi)
+        return 0;
+    snprintf(err, errlen, "%s: [output] %s = %g, %s = %g: the cut misses the layer, which spans "
+             "y = %g to %g (sigma)", where, kc, c, kw, w, lo, hi);
+    return 2;
+}
+
 int scene_validate(scene *s, const char *where, char *err, size_t errlen)
 {
     inherit(&s->plate, &s->grain);
@@ -495,6 +515,10 @@ int scene_validate(scene *s, const char *where, char *err, size_t errlen)
                  (long long)n);
         return 2;
     }
+    if (check_cut(s, where, "slab_y", s->slab_y, "slab_width", s->slab_width, err, errlen) ||
+        check_cut(s, where, "spacetime_y", s->spacetime_y, "spacetime_width", s->spacetime_width,
+                  err, errlen))
+        return 2;
     if (s->tc > 0 && s->geometry != SCENE_HARDSPHERE && s->tc > 0.1 * scene_period(s)) {
         snprintf(err, errlen, "%s: [numerics] tc = %g: must be below a tenth of the drive period %g",
                  where, s->tc, scene_period(s));

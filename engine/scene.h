@@ -96,6 +96,8 @@ typedef struct scene {
     double field_cell;        /* bin size of stored fields (sigma) */
     double slab_y;            /* side view: centre of the slab in y */
     double slab_width;        /* side view: slab thickness in y */
+    double spacetime_y;       /* spacetime view: centre in y of the strip averaged */
+    double spacetime_width;   /* spacetime view: its width in y */
     char text[65536];         /* the scene file's text, stored in /parameters */
 } scene;
 

@@ -81,6 +81,8 @@ static void make_info(insitu *m, const insitu_geom *g)
     in->field_cell = g->field_cell > 0 ? g->field_cell : 1.0;
     in->slab_y = g->slab_y;
     in->slab_width = g->slab_width;
+    in->spacetime_y = g->spacetime_y;
+    in->spacetime_width = g->spacetime_width;
     in->gamma = g->gamma;
     in->fstar = g->fstar;
     in->depth = g->depth;

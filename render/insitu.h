@@ -36,6 +36,7 @@ typedef struct insitu_geom {
     double lx, ly;          /* box edges (sigma); cylinder: lx = ly = D */
     double field_cell;      /* [output] field_cell */
     double slab_y, slab_width; /* [output] side-view slab */
+    double spacetime_y, spacetime_width; /* [output] strip of the space-time plot */
     size_t n;               /* grains */
     double depth;           /* N = H / sigma */
     double fstar, gamma;    /* for the header (the frame's Gamma wins when finite) */

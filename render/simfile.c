@@ -84,6 +84,7 @@ static void copy_info(simfile *f)
         .has = r->has & SIMFILE_ALL_BITS, .n = r->n, .nslab = r->nslab,
         .dimension = r->dimension, .cylinder = r->cylinder, .lx = r->lx, .ly = r->ly,
         .field_cell = r->field_cell, .slab_y = r->slab_y, .slab_width = r->slab_width,
+        .spacetime_y = r->spacetime_y, .spacetime_width = r->spacetime_width,
         .gamma = r->gamma, .fstar = r->fstar, .depth = r->depth, .period = r->period,
         .particles = r->particles};
 }

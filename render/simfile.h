@@ -49,6 +49,7 @@ typedef struct simfile_info {
     int dimension, cylinder;
     double lx, ly;          /* box edges; cylinder: lx = ly = D */
     double field_cell, slab_y, slab_width; /* /parameters/output (defaults 1, 0, all) */
+    double spacetime_y, spacetime_width;   /* /parameters/output (defaults 0, all) */
     /* stored field grid (nx = 0 when no grid field is stored) */
     size_t nx, ny;
     double cell[2], origin[2];

@@ -316,7 +316,8 @@ static fields_geom scene_fields_geom(const scene *sc)
     fields_geom g = {.dimension = sc->dimension, .cylinder = cyl,
                      .lx = cyl ? sc->diameter : sc->lx, .ly = cyl ? sc->diameter : sc->ly,
                      .cell = sc->field_cell, .slab_y = sc->slab_y,
-                     .slab_width = sc->slab_width, .slab_max = 0};
+                     .slab_width = sc->slab_width, .strip_y = sc->spacetime_y,
+                     .strip_width = sc->spacetime_width, .slab_max = 0};
     return g;
 }
 
@@ -496,7 +497,8 @@ static int open_movie(runstate *rs, const opts *o, const scene *sc, size_t n, ch
     fields_geom fg = scene_fields_geom(sc);
     insitu_geom g = {.dimension = sc->dimension, .cylinder = fg.cylinder, .lx = fg.lx,
                      .ly = fg.ly, .field_cell = sc->field_cell, .slab_y = sc->slab_y,
-                     .slab_width = sc->slab_width, .n = n, .depth = sc->depth,
+                     .slab_width = sc->slab_width, .spacetime_y = sc->spacetime_y,
+                     .spacetime_width = sc->spacetime_width, .n = n, .depth = sc->depth,
                      .fstar = sc->fstar, .gamma = sc->gamma, .period = scene_period(sc),
                      .gamma_max = scene_gamma_max(sc)};
     insitu_opts io;

@@ -96,6 +96,19 @@ expect_bad thin_box "[layer] ly = 2: a periodic 3D box needs ly >= 3" <<'EOF'
 [layer]
 ly = 2
 EOF
+expect_bad strip_off_layer "[output] spacetime_y = 50, spacetime_width = 4: the cut misses the layer, which spans y = 0 to 10" <<'EOF'
+[output]
+spacetime_y = 50
+spacetime_width = 4
+EOF
+expect_bad slab_off_cylinder "[output] slab_y = 30, slab_width = 2: the cut misses the layer, which spans y = -20 to 20" <<'EOF'
+[layer]
+geometry = cylinder
+diameter = 40
+[output]
+slab_y = 30
+slab_width = 2
+EOF
 expect_bad bad_protocol "[drive] protocol segment \"7 until x\": until takes a cycle number" <<'EOF'
 [drive]
 protocol = 2 until 10, 7 until x

@@ -98,6 +98,33 @@ static void test_slab(void **st)
     fields_destroy(f);
 }
 
+/* Space-time strip: only grains with |y - strip_y| < w/2 enter <p_x>(x)
+ * (Fig. 11b's cut through a bubble); width 0 (unset) takes them all. */
+static void test_strip(void **st)
+{
+    (void)st;
+    char err[256];
+    float pos[] = {0.5f, 1.0f, 1.0f, 0.5f, 3.0f, 1.0f, 0.6f, 1.4f, 2.0f, 2.5f, 3.2f, 1.0f};
+    float vel[] = {2.0f, 0, 0, 10.0f, 0, 0, 4.0f, 0, 0, -1.0f, 0, 0};
+    fields_geom g = {.dimension = 3, .lx = 4, .ly = 4, .cell = 1, .strip_y = 1.0,
+                     .strip_width = 1.0};
+    fields *f = fields_create(&g, FIELDS_VIEW_SPACETIME, err, sizeof err);
+    assert_non_null(f);
+    assert_int_equal(fields_compute(f, 4, pos, vel, 0.0), 0);
+    const float *px = fields_get(f, FIELDS_SPACETIME_PX, NULL);
+    assert_float_equal(px[0], (2.0 + 4.0) / 2, 1e-6); /* y = 1.0 and 1.4 in, 3.0 out */
+    assert_true(isnan(px[2]));                        /* its only grain is at y = 3.2 */
+    fields_destroy(f);
+    g.strip_width = 0.0;
+    f = fields_create(&g, FIELDS_VIEW_SPACETIME, err, sizeof err);
+    assert_non_null(f);
+    assert_int_equal(fields_compute(f, 4, pos, vel, 0.0), 0);
+    px = fields_get(f, FIELDS_SPACETIME_PX, NULL);
+    assert_float_equal(px[0], (2.0 + 10.0 + 4.0) / 3, 1e-6);
+    assert_float_equal(px[2], -1.0, 1e-6);
+    fields_destroy(f);
+}
+
 /* Cylinder: origin -D/2, cells outside the disc NaN even when filled. */
 static void test_cylinder(void **st)
 {
@@ -149,7 +176,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_grid),     cmocka_unit_test(test_heights),
         cmocka_unit_test(test_slab),     cmocka_unit_test(test_cylinder),
-        cmocka_unit_test(test_2d_and_errors),
+        cmocka_unit_test(test_2d_and_errors), cmocka_unit_test(test_strip),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
