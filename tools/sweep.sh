@@ -3,11 +3,11 @@
 # gransim + granstat (docs/GRANSTAT.md).
 #
 #   tools/sweep.sh [--small] [--part a|b|c] [--cycles N] [--gammas "G1 G2 ..."]
-#                  [--build DIR] OUTDIR
+#                  [--gamma G] [--build DIR] OUTDIR
 #
 # (a) wavelength against f* at N = 6, f* = 0.4, 0.6, 0.8, 1.0, in the f/2
-#     stripe regime (Gamma = 3.0), against lambda/H = 1 + 1.1 f*^-1.32:
-#     OUTDIR/wavelength.csv and wavelength.png.
+#     stripe regime (Gamma = 3.0; --gamma G sets another), against
+#     lambda/H = 1 + 1.1 f*^-1.32: OUTDIR/wavelength.csv and wavelength.png.
 # (b) phase-bubble census against Gamma in a quasi-2D layer 1000 x 10, N = 6,
 #     f* = 0.9 (the paper: Gamma_pb = 6.7), Gamma = 6.0 .. 7.6:
 #     OUTDIR/bubbles.csv (nucleations per cycle per sigma^2, lifetimes, kink
@@ -35,6 +35,7 @@ small=0
 part=ab
 cycles=""
 gammas_opt=""
+gamma_a=3.0
 build=${GS_BUILD:-$here/build}
 out=""
 while [ $# -gt 0 ]; do
@@ -52,7 +53,10 @@ while [ $# -gt 0 ]; do
                           { echo "sweep.sh: --gammas '$gammas_opt': allowed numbers separated by spaces, e.g. \"6.0 6.6 7.2\"" >&2; exit 2; }
                   done
                   [ -n "$gammas_opt" ] || { echo "sweep.sh: --gammas '': allowed numbers separated by spaces" >&2; exit 2; } ;;
-        -h|--help) sed -n '2,35p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+        --gamma) shift; gamma_a=${1:-}
+                 echo "$gamma_a" | grep -Eq '^[0-9]+([.][0-9]+)?$' ||
+                     { echo "sweep.sh: --gamma '$gamma_a': allowed a number, e.g. 3.5" >&2; exit 2; } ;;
+        -h|--help) sed -n '2,36p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
         -*) echo "sweep.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
         *) [ -z "$out" ] || { echo "sweep.sh: more than one OUTDIR" >&2; exit 2; }; out=$1 ;;
     esac
@@ -90,9 +94,9 @@ part_a() {
     echo "fstar,lambda_over_H,law_over_H,ratio,lambda_sigma" > "$csv"
     for fs in 0.4 0.6 0.8 1.0; do
         name=wl_f$fs
-        echo "sweep.sh: (a) f* = $fs ($lx x $ly, $cyc cycles)" >&2
+        echo "sweep.sh: (a) f* = $fs ($lx x $ly, Gamma = $gamma_a, $cyc cycles)" >&2
         run $name --set layer.lx=$lx --set layer.ly=$ly --set layer.depth=6 \
-            --set drive.gamma=3.0 --set drive.fstar=$fs --set run.cycles=$cyc \
+            --set drive.gamma=$gamma_a --set drive.fstar=$fs --set run.cycles=$cyc \
             --set output.frames_per_cycle=8 --set output.store=positions || continue
         # Surfaces just before landing (pattern fully developed), after the
         # first third of the run (onset transient).
@@ -104,7 +108,7 @@ part_a() {
         rm -f "$out/$name.h5"
     done
     "$GSTAT" "$csv" table --xcol fstar --ycols lambda_over_H,law_over_H --plot "$out/wavelength.png" \
-        --title "pattern wavelength, N = 6, Gamma = 3.0 ($lx x $ly)" --xlabel "f*" \
+        --title "pattern wavelength, N = 6, Gamma = $gamma_a ($lx x $ly)" --xlabel "f*" \
         --ylabel "lambda / H" || status=1
     column -s, -t "$csv" >&2 2>/dev/null || cat "$csv" >&2
 }
