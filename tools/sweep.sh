@@ -56,7 +56,7 @@ while [ $# -gt 0 ]; do
         --gamma) shift; gamma_a=${1:-}
                  echo "$gamma_a" | grep -Eq '^[0-9]+([.][0-9]+)?$' ||
                      { echo "sweep.sh: --gamma '$gamma_a': allowed a number, e.g. 3.5" >&2; exit 2; } ;;
-        -h|--help) sed -n '2,36p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+        -h|--help) sed -n '2,30p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
         -*) echo "sweep.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
         *) [ -z "$out" ] || { echo "sweep.sh: more than one OUTDIR" >&2; exit 2; }; out=$1 ;;
     esac
