@@ -75,6 +75,17 @@ status=0
 # value KEY FILE: the number after "KEY" in granstat's summary.
 value() { grep -o "$1 *[-0-9.e+naif]*" "$2" | head -1 | awk '{print $NF}'; }
 
+# census TXT: granstat bubbles' summary as CSV fields: nucleations, rate per
+# cycle per sigma^2, completed lifetimes, mean life, mean largest area, mean
+# kink length per cycle, bubbles at start.
+census() {
+    nuc=$(grep -o '[0-9]* nucleated' "$1" | awk '{print $1}')
+    comp=$(grep -o 'completed lifetimes: [0-9]*' "$1" | awk '{print $3}')
+    life=$(grep -o 'mean [-0-9.naif]* cycles' "$1" | awk '{print $2}')
+    start=$(grep -o '[0-9]* at start' "$1" | awk '{print $1}')
+    echo "$nuc,$(value "nucleation rate:" "$1"),$comp,$life,$(value "mean largest area" "$1"),$(value "mean kink length per cycle:" "$1"),$start"
+}
+
 # run NAME SETS...: one simulation (settings over default.ini).
 run() {
     name=$1; shift
@@ -129,15 +140,8 @@ part_b() {
         from=$((cyc / 4))
         "$GSTAT" "$out/$name.h5" bubbles --from $from -o "$out/$name.bubbles.csv" > "$out/$name.txt" || status=1
         "$GSTAT" "$out/$name.h5" landings --from $from -o "$out/$name.landings.csv" >> "$out/$name.txt" || status=1
-        nuc=$(grep -o '[0-9]* nucleated' "$out/$name.txt" | awk '{print $1}')
-        rate=$(value "nucleation rate:" "$out/$name.txt")
-        comp=$(grep -o 'completed lifetimes: [0-9]*' "$out/$name.txt" | awk '{print $3}')
-        life=$(grep -o 'mean [-0-9.naif]* cycles' "$out/$name.txt" | awk '{print $2}')
-        area=$(value "mean largest area" "$out/$name.txt")
-        kink=$(value "mean kink length per cycle:" "$out/$name.txt")
-        start=$(grep -o '[0-9]* at start' "$out/$name.txt" | awk '{print $1}')
         f4=$(grep -o 'verdict: [0-9]* of [0-9]*' "$out/$name.txt" | awk '{print $2","$4}')
-        echo "$g,$nuc,$rate,$comp,$life,$area,$kink,$start,$f4" >> "$csv"
+        echo "$g,$(census "$out/$name.txt"),$f4" >> "$csv"
         rm -f "$out/$name.h5"
     done
     "$GSTAT" "$csv" table --xcol gamma --ycols rate_per_cycle_area --plot "$out/bubbles.png" \
@@ -171,15 +175,8 @@ part_c() {
         from=10
         [ "$cyc" -ge 40 ] || from=$((cyc / 4))
         "$GSTAT" "$h5" bubbles --from $from -o "$out/$name.bubbles.csv" > "$out/$name.txt" || status=1
-        nuc=$(grep -o '[0-9]* nucleated' "$out/$name.txt" | awk '{print $1}')
-        rate=$(value "nucleation rate:" "$out/$name.txt")
-        comp=$(grep -o 'completed lifetimes: [0-9]*' "$out/$name.txt" | awk '{print $3}')
-        life=$(grep -o 'mean [-0-9.naif]* cycles' "$out/$name.txt" | awk '{print $2}')
-        area=$(value "mean largest area" "$out/$name.txt")
-        kink=$(value "mean kink length per cycle:" "$out/$name.txt")
-        start=$(grep -o '[0-9]* at start' "$out/$name.txt" | awk '{print $1}')
         flips=$(value "background phase flips:" "$out/$name.txt")
-        echo "$g,$nuc,$rate,$comp,$life,$area,$kink,$start,$flips" >> "$csv"
+        echo "$g,$(census "$out/$name.txt"),$flips" >> "$csv"
     done
     column -s, -t "$csv" >&2 2>/dev/null || cat "$csv" >&2
 }
