@@ -178,12 +178,17 @@ static void clear_acc(fields *f)
 
 static int finite3(const float *p) { return isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]); }
 
+/* A grain in the band |y - c| < w/2 (every grain when w <= 0 or in 2D). */
+static int in_band(const fields *f, const float *p, double c, double w)
+{
+    return w <= 0.0 || f->g.dimension == 2 || fabs((double)p[1] - c) < 0.5 * w;
+}
+
 /* The strip of the space-time plot: the paper's Fig. 11(b) is a cut along a
  * bubble's diameter, not an average over the whole box. */
 static int in_strip(const fields *f, const float *p)
 {
-    return f->g.strip_width <= 0.0 || f->g.dimension == 2 ||
-           fabs((double)p[1] - f->g.strip_y) < 0.5 * f->g.strip_width;
+    return in_band(f, p, f->g.strip_y, f->g.strip_width);
 }
 
 /* One pass over the grains: column sums and maxima, x-bin sums. The
@@ -239,8 +244,7 @@ static void finish_grids(fields *f, double plate_z)
 
 static int in_slab(const fields *f, const float *p)
 {
-    return f->g.slab_width <= 0.0 || f->g.dimension == 2 ||
-           fabs((double)p[1] - f->g.slab_y) < 0.5 * f->g.slab_width;
+    return in_band(f, p, f->g.slab_y, f->g.slab_width);
 }
 
 /* The slab arrays are sized at the first frame (FORMAT.md: 1.5 x its count). */

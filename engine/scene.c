@@ -450,6 +450,13 @@ static void inherit(scene_material *m, const scene_material *g)
         m->beta0 = g->beta0;
 }
 
+void scene_y_range(const scene *s, double *lo, double *hi)
+{
+    int cyl = s->geometry == SCENE_CYLINDER;
+    *lo = cyl ? -0.5 * s->diameter : 0.0;
+    *hi = *lo + (cyl ? s->diameter : s->ly);
+}
+
 /* A side-view slab or space-time strip [c - w/2, c + w/2] in y that misses
  * the layer would give an empty picture, not an error: refuse it. */
 static int check_cut(const scene *s, const char *where, const char *kc, double c, const char *kw,
@@ -457,8 +464,8 @@ static int check_cut(const scene *s, const char *where, const char *kc, double c
 {
     if (s->dimension == 2 || s->geometry == SCENE_HARDSPHERE)
         return 0;
-    double lo = s->geometry == SCENE_CYLINDER ? -0.5 * s->diameter : 0.0;
-    double hi = lo + (s->geometry == SCENE_CYLINDER ? s->diameter : s->ly);
+    double lo, hi;
+    scene_y_range(s, &lo, &hi);
     if (c + 0.5 * w > lo && c - 0.5 * w < hi)
         return 0;
     snprintf(err, errlen, "%s: [output] %s = %g, %s = %g: the cut misses the layer, which spans "

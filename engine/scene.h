@@ -104,6 +104,8 @@ typedef struct scene {
 /* Derived drive quantities (DESIGN.md s.2). */
 double scene_frequency(const scene *s); /* f = f* / sqrt(N)  (g = sigma = 1) */
 double scene_period(const scene *s);    /* T = 1/f */
+/* The y range the layer spans: [0, ly] periodic, [-D/2, D/2] cylinder. */
+void scene_y_range(const scene *s, double *lo, double *hi);
 /* Number of particles the scene will create. */
 int64_t scene_particle_count(const scene *s);
 

@@ -325,8 +325,8 @@ static fields_geom scene_fields_geom(const scene *sc)
  * exactly, not fields' 1.5 x the first frame (room for grains drifting in). */
 static int slab_is_all(const scene *sc)
 {
-    double lo = sc->geometry == SCENE_CYLINDER ? -0.5 * sc->diameter : 0.0;
-    double hi = lo + (sc->geometry == SCENE_CYLINDER ? sc->diameter : sc->ly);
+    double lo, hi;
+    scene_y_range(sc, &lo, &hi);
     return sc->dimension == 2 || sc->slab_width <= 0.0 ||
            (sc->slab_y - 0.5 * sc->slab_width < lo && sc->slab_y + 0.5 * sc->slab_width > hi);
 }

@@ -164,22 +164,29 @@ static int set_number(opts *o, const char *a, const char *v, double d)
     return bad("unknown option %s (see --help)", a);
 }
 
+/* Up to max numbers separated by commas into out; returns how many, or -1
+ * when one is not a number or there are more than max. */
+static int parse_list(const char *v, double *out, int max)
+{
+    char buf[512], *save = NULL;
+    snprintf(buf, sizeof buf, "%s", v);
+    int n = 0;
+    for (char *t = strtok_r(buf, ",", &save); t; t = strtok_r(NULL, ",", &save))
+        if (n == max || parse_double(t, &out[n++])) return -1;
+    return n;
+}
+
 /* --map-at C or C1,C2,...: the cycles whose windows period3 maps. Several
  * cycles are whole numbers, each written to the --map name with its "%d"
  * replaced by the cycle (checked in check_map_name). */
 static int parse_map_at(opts *o, const char *v)
 {
-    char buf[512], *save = NULL;
-    snprintf(buf, sizeof buf, "%s", v);
-    o->nmap_at = 0;
-    for (char *t = strtok_r(buf, ",", &save); t; t = strtok_r(NULL, ",", &save)) {
-        double d;
-        if (o->nmap_at == MAX_MAPS || parse_double(t, &d))
-            return bad("--map-at %s: allowed up to %d cycles separated by commas", v, MAX_MAPS);
-        if (d < 0) return bad("--map-at %s: cycles must be >= 0", v);
-        o->map_at[o->nmap_at++] = d;
-    }
+    o->nmap_at = parse_list(v, o->map_at, MAX_MAPS);
+    if (o->nmap_at < 0)
+        return bad("--map-at %s: allowed up to %d cycles separated by commas", v, MAX_MAPS);
     if (!o->nmap_at) return bad("--map-at %s: no cycle given", v);
+    for (int k = 0; k < o->nmap_at; k++)
+        if (o->map_at[k] < 0) return bad("--map-at %s: cycles must be >= 0", v);
     if (o->nmap_at > 1)
         for (int k = 0; k < o->nmap_at; k++)
             if (o->map_at[k] != floor(o->map_at[k]) || o->map_at[k] > INT_MAX)
@@ -247,14 +254,9 @@ static int parse_args(int argc, char **argv, opts *o)
             else if (!strcmp(v, "2d")) o->grid = 2;
             else return bad("--grid %s: allowed 1d or 2d", v);
         } else if (!strcmp(a, "--x")) {
-            char buf[512], *save = NULL;
-            snprintf(buf, sizeof buf, "%s", v);
-            o->nx_list = 0;
-            for (char *t = strtok_r(buf, ",", &save); t; t = strtok_r(NULL, ",", &save)) {
-                if (o->nx_list == MAX_X || parse_double(t, &o->xs[o->nx_list]))
-                    return bad("--x %s: allowed up to %d numbers separated by commas", v, MAX_X);
-                o->nx_list++;
-            }
+            o->nx_list = parse_list(v, o->xs, MAX_X);
+            if (o->nx_list < 0)
+                return bad("--x %s: allowed up to %d numbers separated by commas", v, MAX_X);
             if (!o->nx_list) return bad("--x %s: no position given", v);
         } else if (!strcmp(a, "--map-at")) {
             int r = parse_map_at(o, v);
@@ -1248,9 +1250,7 @@ static int cmd_phase(sfile *f, const opts *o, int bubbles)
         summary("nucleation rate: %.4g per cycle per sigma^2 (box area %.6g)", cen.rate, cen.box_area);
         summary("completed lifetimes: %d, mean %.3g cycles; mean largest area %.4g sigma^2",
                 cen.completed, cen.mean_life, cen.mean_max_area);
-        rc = shrink_summary(tr);
-        if (rc) goto done;
-        rc = 1;
+        if ((rc = shrink_summary(tr))) goto done;
     }
     rc = finish_csv(csv, cl, o->out);
     csv = NULL;
