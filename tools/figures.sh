@@ -30,9 +30,11 @@ while [ $# -gt 0 ]; do
     case $1 in
         --small) small=1 ;;
         --reuse) reuse=1 ;;
-        --only) shift; only=${1:-} ;;
-        --build) shift; build=${1:-} ;;
-        -h|--help) sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+        --only) shift; only=${1:-}
+                [ -n "$only" ] || { echo "figures.sh: --only needs a comma-separated list of figures, e.g. fig7,fig8" >&2; exit 2; } ;;
+        --build) shift; build=${1:-}
+                 [ -n "$build" ] || { echo "figures.sh: --build needs a meson build directory" >&2; exit 2; } ;;
+        -h|--help) awk 'NR > 1 && !/^#/ { exit } NR > 1 { sub(/^# ?/, ""); print }' "$0"; exit 0 ;;
         -*) echo "figures.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
         *) [ -z "$out" ] || { echo "figures.sh: more than one OUTDIR ($out, $1)" >&2; exit 2; }
            out=$1 ;;
@@ -40,6 +42,15 @@ while [ $# -gt 0 ]; do
     shift
 done
 [ -n "$out" ] || { echo "figures.sh: no OUTDIR (usage: figures.sh [--small] OUTDIR)" >&2; exit 2; }
+# A misspelt name in --only would otherwise make a page with nothing on it.
+figs="fig3 fig4b fig4d fig4f fig7 fig8 fig9 fig10 fig11a fig11b fig12 fig13 sec6"
+if [ -n "$only" ]; then
+    for n in $(echo "$only" | tr ',' ' '); do
+        case " $figs " in *" $n "*) ;;
+        *) echo "figures.sh: --only $only: no figure '$n' (allowed, comma-separated: $(echo $figs | tr ' ' ','))" >&2; exit 2 ;;
+        esac
+    done
+fi
 for t in gransim granrender granstat; do
     [ -x "$build/tools/$t" ] || { echo "figures.sh: $build/tools/$t not built (--build DIR)" >&2; exit 2; }
 done

@@ -2,11 +2,11 @@
 # sweep.sh: parameter sweeps of Moon et al., PRE 65, 011301 (2002), with
 # gransim + granstat (docs/GRANSTAT.md).
 #
-#   tools/sweep.sh [--small] [--part a|b|c] [--cycles N] [--gammas "G1 G2 ..."]
+#   tools/sweep.sh [--small] [--part a|b|c|d] [--cycles N] [--gammas "G1 G2 ..."]
 #                  [--gamma G] [--build DIR] OUTDIR
 #
 # (a) wavelength against f* at N = 6, f* = 0.4, 0.6, 0.8, 1.0, in the f/2
-#     stripe regime (Gamma = 3.0; --gamma G sets another), against
+#     stripe regime (Gamma = 3.0; --gamma G sets another, also for d), against
 #     lambda/H = 1 + 1.1 f*^-1.32: OUTDIR/wavelength.csv and wavelength.png.
 # (b) phase-bubble census against Gamma in a quasi-2D layer 1000 x 10, N = 6,
 #     f* = 0.9 (the paper: Gamma_pb = 6.7), Gamma = 6.0 .. 7.6:
@@ -16,13 +16,18 @@
 #     the paper's Fig. 4(b)/(d) (N = 8, f* = 0.85; the paper's simulation has
 #     no bubble at Gamma = 7.0 and bubbles at 7.2), Gamma = 7.2, 7.4, 7.6:
 #     OUTDIR/bubbles3d.csv. Not part of the default (a and b): --part c.
+# (d) the wavelength sweep of (a) in 3D: a periodic 100 x 100 layer, N = 6,
+#     the same box for every f* (a box sized to the law's wavelength would
+#     favour it), spectrum of <z>(x,y) radially averaged:
+#     OUTDIR/wavelength3d.csv and wavelength3d.png. Not part of the default.
 #
 # Full sizes: (a) quasi-2D 400 x 10, 200 cycles per f* (~10 CPU-s per cycle,
 # ~2 CPU-hours); (b) 1000 x 10, 400 cycles per Gamma (~6 CPU-s per cycle, ~6
-# CPU-hours); (c) 80 cycles per Gamma (~7-8 CPU-s per cycle, ~30 CPU-minutes).
+# CPU-hours); (c) 80 cycles per Gamma (~7-8 CPU-s per cycle, ~30 CPU-minutes);
+# (d) 100 cycles per f* (60,000 grains; CPU-s per cycle in the README).
 # --small: (a) 160 x 4, 30 cycles; (b) 200 x 4, 40 cycles, Gamma = 6.0, 6.4,
 # 6.8, 7.2, 7.6 (2.6 CPU-minutes in all, measured); (c) 40 x 40, 30 cycles,
-# Gamma = 7.2, 7.6. --cycles N
+# Gamma = 7.2, 7.6; (d) 40 x 40, 20 cycles. --cycles N
 # replaces the cycles per run of any part, --gammas the Gamma list of (b) or (c)
 # (a census at fewer cycles or Gammas costs in proportion; its rate has a
 # Poisson error of 1/sqrt(nucleations)). Runs go one after another (the
@@ -42,8 +47,9 @@ while [ $# -gt 0 ]; do
     case $1 in
         --small) small=1 ;;
         --part) shift; part=${1:-}
-                case $part in a|b|c) ;; *) echo "sweep.sh: --part $part: allowed a, b or c" >&2; exit 2 ;; esac ;;
-        --build) shift; build=${1:-} ;;
+                case $part in a|b|c|d) ;; *) echo "sweep.sh: --part $part: allowed a, b, c or d" >&2; exit 2 ;; esac ;;
+        --build) shift; build=${1:-}
+                 [ -n "$build" ] || { echo "sweep.sh: --build needs a meson build directory" >&2; exit 2; } ;;
         --cycles) shift; cycles=${1:-}
                   case $cycles in ''|*[!0-9]*|0) echo "sweep.sh: --cycles '$cycles': allowed a whole number >= 4" >&2; exit 2 ;; esac
                   [ "$cycles" -ge 4 ] || { echo "sweep.sh: --cycles $cycles: allowed a whole number >= 4" >&2; exit 2; } ;;
@@ -56,7 +62,7 @@ while [ $# -gt 0 ]; do
         --gamma) shift; gamma_a=${1:-}
                  echo "$gamma_a" | grep -Eq '^[0-9]+([.][0-9]+)?$' ||
                      { echo "sweep.sh: --gamma '$gamma_a': allowed a number, e.g. 3.5" >&2; exit 2; } ;;
-        -h|--help) sed -n '2,30p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+        -h|--help) awk 'NR > 1 && !/^#/ { exit } NR > 1 { sub(/^# ?/, ""); print }' "$0"; exit 0 ;;
         -*) echo "sweep.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
         *) [ -z "$out" ] || { echo "sweep.sh: more than one OUTDIR" >&2; exit 2; }; out=$1 ;;
     esac
@@ -181,7 +187,35 @@ part_c() {
     column -s, -t "$csv" >&2 2>/dev/null || cat "$csv" >&2
 }
 
+# (d) 3D wavelength: the same f* and Gamma as (a), stored as the mean-height
+# field only (what granstat's 3D wavelength reads).
+part_d() {
+    if [ $small -eq 1 ]; then l=40; cyc=20; else l=100; cyc=100; fi
+    [ -z "$cycles" ] || cyc=$cycles
+    csv=$out/wavelength3d.csv
+    echo "fstar,lambda_over_H,law_over_H,ratio,lambda_sigma" > "$csv"
+    for fs in 0.4 0.6 0.8 1.0; do
+        name=wl3d_f$fs
+        echo "sweep.sh: (d) f* = $fs (3D periodic $l x $l, Gamma = $gamma_a, $cyc cycles)" >&2
+        run $name --set layer.lx=$l --set layer.ly=$l --set layer.depth=6 \
+            --set drive.gamma=$gamma_a --set drive.fstar=$fs --set run.cycles=$cyc \
+            --set output.frames_per_cycle=8 --set output.store=none \
+            --set output.views=height --set output.field_cell=2 || continue
+        # All stored phases, after the onset transient (the first 40 %).
+        "$GSTAT" "$out/$name.h5" wavelength --from $((cyc * 2 / 5)) \
+            -o "$out/$name.psd.csv" --plot "$out/$name.psd.png" > "$out/$name.txt" || status=1
+        lam=$(value "lambda/H:" "$out/$name.txt")
+        law=$(echo "$fs" | awk '{print 1 + 1.1 * $1^(-1.32)}')
+        echo "$fs $lam $law" | awk '{printf "%s,%.4f,%.4f,%.3f,%.3f\n", $1, $2, $3, $2/$3, $2*6}' >> "$csv"
+    done
+    "$GSTAT" "$csv" table --xcol fstar --ycols lambda_over_H,law_over_H --plot "$out/wavelength3d.png" \
+        --title "pattern wavelength, 3D $l x $l, N = 6, Gamma = $gamma_a" --xlabel "f*" \
+        --ylabel "lambda / H" || status=1
+    column -s, -t "$csv" >&2 2>/dev/null || cat "$csv" >&2
+}
+
 case $part in *a*) part_a ;; esac
 case $part in *b*) part_b ;; esac
 case $part in c) part_c ;; esac
+case $part in d) part_d ;; esac
 exit $status
