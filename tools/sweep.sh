@@ -104,6 +104,25 @@ run() {
     return 0
 }
 
+# wl_row NAME FSTAR GRANSTAT-OPTIONS...: granstat's wavelength of OUTDIR/NAME.h5
+# as a row of $csv: f*, lambda/H, the law's lambda/H = 1 + 1.1 f*^-1.32, their
+# ratio, lambda in sigma (H = 6 sigma).
+wl_row() {
+    name=$1; fs=$2; shift 2
+    "$GSTAT" "$out/$name.h5" wavelength "$@" \
+        -o "$out/$name.psd.csv" --plot "$out/$name.psd.png" > "$out/$name.txt" || status=1
+    lam=$(value "lambda/H:" "$out/$name.txt")
+    law=$(echo "$fs" | awk '{print 1 + 1.1 * $1^(-1.32)}')
+    echo "$fs $lam $law" | awk '{printf "%s,%.4f,%.4f,%.3f,%.3f\n", $1, $2, $3, $2/$3, $2*6}' >> "$csv"
+}
+
+# wl_plot BASE TITLE: $csv against the law as OUTDIR/BASE.png, and the table.
+wl_plot() {
+    "$GSTAT" "$csv" table --xcol fstar --ycols lambda_over_H,law_over_H --plot "$out/$1.png" \
+        --title "pattern wavelength, $2" --xlabel "f*" --ylabel "lambda / H" || status=1
+    column -s, -t "$csv" >&2 2>/dev/null || cat "$csv" >&2
+}
+
 part_a() {
     if [ $small -eq 1 ]; then lx=160; ly=4; cyc=30; else lx=400; ly=10; cyc=200; fi
     [ -z "$cycles" ] || cyc=$cycles
@@ -117,17 +136,10 @@ part_a() {
             --set output.frames_per_cycle=8 --set output.store=positions || continue
         # Surfaces just before landing (pattern fully developed), after the
         # first third of the run (onset transient).
-        "$GSTAT" "$out/$name.h5" wavelength --before-landing --from $((cyc / 3)) \
-            -o "$out/$name.psd.csv" --plot "$out/$name.psd.png" > "$out/$name.txt" || status=1
-        lam=$(value "lambda/H:" "$out/$name.txt")
-        law=$(echo "$fs" | awk '{print 1 + 1.1 * $1^(-1.32)}')
-        echo "$fs $lam $law" | awk '{printf "%s,%.4f,%.4f,%.3f,%.3f\n", $1, $2, $3, $2/$3, $2*6}' >> "$csv"
+        wl_row $name $fs --before-landing --from $((cyc / 3))
         rm -f "$out/$name.h5"
     done
-    "$GSTAT" "$csv" table --xcol fstar --ycols lambda_over_H,law_over_H --plot "$out/wavelength.png" \
-        --title "pattern wavelength, N = 6, Gamma = $gamma_a ($lx x $ly)" --xlabel "f*" \
-        --ylabel "lambda / H" || status=1
-    column -s, -t "$csv" >&2 2>/dev/null || cat "$csv" >&2
+    wl_plot wavelength "N = 6, Gamma = $gamma_a ($lx x $ly)"
 }
 
 part_b() {
@@ -202,16 +214,9 @@ part_d() {
             --set output.frames_per_cycle=8 --set output.store=none \
             --set output.views=height --set output.field_cell=2 || continue
         # All stored phases, after the onset transient (the first 40 %).
-        "$GSTAT" "$out/$name.h5" wavelength --from $((cyc * 2 / 5)) \
-            -o "$out/$name.psd.csv" --plot "$out/$name.psd.png" > "$out/$name.txt" || status=1
-        lam=$(value "lambda/H:" "$out/$name.txt")
-        law=$(echo "$fs" | awk '{print 1 + 1.1 * $1^(-1.32)}')
-        echo "$fs $lam $law" | awk '{printf "%s,%.4f,%.4f,%.3f,%.3f\n", $1, $2, $3, $2/$3, $2*6}' >> "$csv"
+        wl_row $name $fs --from $((cyc * 2 / 5))
     done
-    "$GSTAT" "$csv" table --xcol fstar --ycols lambda_over_H,law_over_H --plot "$out/wavelength3d.png" \
-        --title "pattern wavelength, 3D $l x $l, N = 6, Gamma = $gamma_a" --xlabel "f*" \
-        --ylabel "lambda / H" || status=1
-    column -s, -t "$csv" >&2 2>/dev/null || cat "$csv" >&2
+    wl_plot wavelength3d "3D $l x $l, N = 6, Gamma = $gamma_a"
 }
 
 case $part in *a*) part_a ;; esac

@@ -7,14 +7,7 @@
 # usage: test_gransim.sh GRANSIM_BINARY
 set -u
 GRANSIM=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-cd "$work" || exit 1
-pass=0
-fail=0
-
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+. "$(dirname "$0")/harness.sh"
 
 # A tiny scene that runs in well under a second.
 cat > tiny.ini <<'EOF'
@@ -36,20 +29,7 @@ expect_bad() {
     cat > "$name.ini"
     rm -f out.h5
     "$GRANSIM" "$name.ini" -o out.h5 --quiet "$@" > stdout.txt 2> stderr.txt
-    local rc=$?
-    local lines
-    lines=$(wc -l < stderr.txt)
-    if [ "$rc" -ne 2 ]; then
-        bad "$name: exit code $rc, expected 2 ($(cat stderr.txt))"
-    elif [ "$lines" -ne 1 ]; then
-        bad "$name: $lines lines on stderr, expected 1: $(cat stderr.txt)"
-    elif ! grep -qF -- "$want" stderr.txt; then
-        bad "$name: message lacks '$want': $(cat stderr.txt)"
-    elif [ -e out.h5 ]; then
-        bad "$name: an output file was created"
-    else
-        ok
-    fi
+    refused "$name" $? "$want" out.h5
 }
 
 expect_bad negative_gamma "negative_gamma.ini:3: [drive] gamma = -1: must be >= 0" <<'EOF'

@@ -8,16 +8,9 @@
 #
 # usage: test_scripts.sh SOURCE_ROOT BUILD_DIR
 set -u
-src=$1
+src=$(cd "$1" && pwd)
 build=$(cd "$2" && pwd)
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-cd "$work" || exit 1
-pass=0
-fail=0
-
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+. "$(dirname "$0")/harness.sh"
 
 # expect_bad NAME SUBSTRING SCRIPT ARGS...: exit 2, one line on stderr
 # holding SUBSTRING, and no output folder "outdir".
@@ -26,19 +19,7 @@ expect_bad() {
     shift 3
     rm -rf outdir
     sh "$src/tools/$script" "$@" > stdout.txt 2> stderr.txt
-    local rc=$? lines
-    lines=$(wc -l < stderr.txt)
-    if [ "$rc" -ne 2 ]; then
-        bad "$name: exit code $rc, expected 2 ($(cat stderr.txt))"
-    elif [ "$lines" -ne 1 ]; then
-        bad "$name: $lines lines on stderr, expected 1: $(cat stderr.txt)"
-    elif ! grep -qF -- "$want" stderr.txt; then
-        bad "$name: message lacks '$want': $(cat stderr.txt)"
-    elif [ -e outdir ]; then
-        bad "$name: the output folder was created"
-    else
-        ok
-    fi
+    refused "$name" $? "$want" outdir
 }
 
 B="--build $build"

@@ -1,0 +1,30 @@
+# harness.sh: sourced by the command-line tests. A scratch folder (the working
+# directory, removed on exit), the pass/fail tally, and the verdict on a
+# command that must refuse its input.
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cd "$work" || exit 1
+pass=0
+fail=0
+
+ok() { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+
+# refused NAME RC WANT PATH: the command that wrote stderr.txt exited with RC;
+# it must be 2 with one line on stderr holding WANT, and PATH must not exist
+# (no output file or folder is made for bad input).
+refused() {
+    local name=$1 rc=$2 want=$3 path=$4 lines
+    lines=$(wc -l < stderr.txt)
+    if [ "$rc" -ne 2 ]; then
+        bad "$name: exit code $rc, expected 2 ($(cat stderr.txt))"
+    elif [ "$lines" -ne 1 ]; then
+        bad "$name: $lines lines on stderr, expected 1: $(cat stderr.txt)"
+    elif ! grep -qF -- "$want" stderr.txt; then
+        bad "$name: message lacks '$want': $(cat stderr.txt)"
+    elif [ -e "$path" ]; then
+        bad "$name: $path was created"
+    else
+        ok
+    fi
+}
