@@ -62,7 +62,8 @@ static const char usage[] =
     "  --range LO:HI         fixed colour range; repeat once per panel\n"
     "  --cmap NAME           grey (default), coolwarm, heat\n"
     "  --png DIR             also write every frame as DIR/frame_NNNNNN.png\n"
-    "  --still T             only the frame nearest T drive cycles\n"
+    "  --still T             only the frame nearest T drive cycles (T within the\n"
+    "                        file's cycles, to one frame interval)\n"
     "  --strobe PHASE        only frames at plate phase PHASE in [0,1) ...\n"
     "  --every K             ... one every K drive cycles (1)\n"
     "  --photo P.png         experiment photograph beside the frame ...\n"
@@ -345,20 +346,31 @@ nomem:
     return 1;
 }
 
+/* The frame nearest T. A T beyond the stored frames by more than one frame
+ * interval is refused (2): the nearest frame would be the last one, a
+ * picture of another time under the asked-for name. */
 static int select_still(job *j, char *err, size_t errlen)
 {
     const simfile_info *in = simfile_get_info(j->sf);
     size_t best = 0, cap = 0;
-    double bestd = INFINITY;
+    double bestd = INFINITY, c0 = 0.0, c1 = 0.0;
     for (size_t t = 0; t < in->frames; t++) {
         simfile_frame fr;
         if (simfile_read(j->sf, t, 0, &fr, err, errlen))
             return 1;
         double c = isfinite(fr.cycle) ? fr.cycle : fr.time;
+        if (t == 0) c0 = c;
+        c1 = c;
         if (fabs(c - j->a.still) < bestd) {
             bestd = fabs(c - j->a.still);
             best = t;
         }
+    }
+    double gap = in->frames > 1 ? (c1 - c0) / (double)(in->frames - 1) : 0.0;
+    if (in->frames == 0 || bestd > gap + 1e-9) {
+        snprintf(err, errlen, "%s: --still %g: the file holds cycles %g to %g (allowed: a time in that range)",
+                 in->path, j->a.still, c0, c1);
+        return 2;
     }
     return push_frame(j, best, &cap) ? 1 : 0;
 }

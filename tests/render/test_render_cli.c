@@ -141,6 +141,13 @@ static void test_bad_arguments(void **st)
     expect_fail("c_fields.h5 -o x.mp4 --lights 0", 2, "--lights");
     expect_fail("c_fields.h5 -o x.png", 2, "--still");
     expect_fail("c_grains.h5 -o x.mp4 --view side --raster vulkan", 2, "vulkan");
+    /* c_fields.h5 holds cycles 0 to 3.75 every 0.25: a still past the end by
+     * more than one frame interval is refused, not drawn from the last frame;
+     * within one interval it is the nearest frame. */
+    expect_fail("c_fields.h5 -o x.png --still 9", 2, "--still 9: the file holds cycles 0 to 3.75");
+    expect_fail("c_fields.h5 -o x.png --still -0.5", 2, "--still -0.5: the file holds cycles 0 to 3.75");
+    assert_int_equal(access("x.png", F_OK), -1);
+    assert_int_equal(run("c_fields.h5 -o c_end.png --still 3.9"), 0);
     assert_int_equal(run("--help"), 0);
 }
 
