@@ -24,7 +24,8 @@
 # Full sizes: (a) quasi-2D 400 x 10, 200 cycles per f* (~10 CPU-s per cycle,
 # ~2 CPU-hours); (b) 1000 x 10, 400 cycles per Gamma (~6 CPU-s per cycle, ~6
 # CPU-hours); (c) 80 cycles per Gamma (~7-8 CPU-s per cycle, ~30 CPU-minutes);
-# (d) 100 cycles per f* (60,000 grains; CPU-s per cycle in the README).
+# (d) 100 cycles per f* (60,000 grains; 11.5-23 CPU-s per cycle, ~1.9 CPU-hours,
+# measured).
 # --small: (a) 160 x 4, 30 cycles; (b) 200 x 4, 40 cycles, Gamma = 6.0, 6.4,
 # 6.8, 7.2, 7.6 (2.6 CPU-minutes in all, measured); (c) 40 x 40, 30 cycles,
 # Gamma = 7.2, 7.6; (d) 40 x 40, 20 cycles. --cycles N
