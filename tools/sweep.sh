@@ -114,7 +114,9 @@ wl_row() {
         -o "$out/$name.psd.csv" --plot "$out/$name.psd.png" > "$out/$name.txt" || status=1
     lam=$(value "lambda/H:" "$out/$name.txt")
     law=$(echo "$fs" | awk '{print 1 + 1.1 * $1^(-1.32)}')
-    echo "$fs $lam $law" | awk '{printf "%s,%.4f,%.4f,%.3f,%.3f\n", $1, $2, $3, $2/$3, $2*6}' >> "$csv"
+    # No measurement (granstat failed): nan, not a row of zeros that looks measured.
+    echo "$fs ${lam:-nan} $law" | awk '$2 == "nan" { printf "%s,nan,%.4f,nan,nan\n", $1, $3; next }
+        { printf "%s,%.4f,%.4f,%.3f,%.3f\n", $1, $2, $3, $2/$3, $2*6 }' >> "$csv"
 }
 
 # wl_plot BASE TITLE: $csv against the law as OUTDIR/BASE.png, and the table.
