@@ -105,6 +105,21 @@ run() {
     return 0
 }
 
+# wl_start FILE: OUTDIR/FILE becomes $csv, with its header.
+wl_start() {
+    csv=$out/$1
+    echo "fstar,lambda_over_H,law_over_H,ratio,lambda_sigma" > "$csv"
+}
+
+# wl_sim NAME FSTAR LX LY SETS...: one run of the wavelength sweeps (N = 6,
+# Gamma $gamma_a, $cyc cycles, 8 frames per cycle) with the parts' own stores.
+wl_sim() {
+    name=$1; fs=$2; wx=$3; wy=$4; shift 4
+    run $name --set layer.lx=$wx --set layer.ly=$wy --set layer.depth=6 \
+        --set drive.gamma=$gamma_a --set drive.fstar=$fs --set run.cycles=$cyc \
+        --set output.frames_per_cycle=8 "$@"
+}
+
 # wl_row NAME FSTAR GRANSTAT-OPTIONS...: granstat's wavelength of OUTDIR/NAME.h5
 # as a row of $csv: f*, lambda/H, the law's lambda/H = 1 + 1.1 f*^-1.32, their
 # ratio, lambda in sigma (H = 6 sigma).
@@ -129,14 +144,11 @@ wl_plot() {
 part_a() {
     if [ $small -eq 1 ]; then lx=160; ly=4; cyc=30; else lx=400; ly=10; cyc=200; fi
     [ -z "$cycles" ] || cyc=$cycles
-    csv=$out/wavelength.csv
-    echo "fstar,lambda_over_H,law_over_H,ratio,lambda_sigma" > "$csv"
+    wl_start wavelength.csv
     for fs in 0.4 0.6 0.8 1.0; do
         name=wl_f$fs
         echo "sweep.sh: (a) f* = $fs ($lx x $ly, Gamma = $gamma_a, $cyc cycles)" >&2
-        run $name --set layer.lx=$lx --set layer.ly=$ly --set layer.depth=6 \
-            --set drive.gamma=$gamma_a --set drive.fstar=$fs --set run.cycles=$cyc \
-            --set output.frames_per_cycle=8 --set output.store=positions || continue
+        wl_sim $name $fs $lx $ly --set output.store=positions || continue
         # Surfaces just before landing (pattern fully developed), after the
         # first third of the run (onset transient).
         wl_row $name $fs --before-landing --from $((cyc / 3))
@@ -207,15 +219,12 @@ part_c() {
 part_d() {
     if [ $small -eq 1 ]; then l=40; cyc=20; else l=100; cyc=100; fi
     [ -z "$cycles" ] || cyc=$cycles
-    csv=$out/wavelength3d.csv
-    echo "fstar,lambda_over_H,law_over_H,ratio,lambda_sigma" > "$csv"
+    wl_start wavelength3d.csv
     for fs in 0.4 0.6 0.8 1.0; do
         name=wl3d_f$fs
         echo "sweep.sh: (d) f* = $fs (3D periodic $l x $l, Gamma = $gamma_a, $cyc cycles)" >&2
-        run $name --set layer.lx=$l --set layer.ly=$l --set layer.depth=6 \
-            --set drive.gamma=$gamma_a --set drive.fstar=$fs --set run.cycles=$cyc \
-            --set output.frames_per_cycle=8 --set output.store=none \
-            --set output.views=height --set output.field_cell=2 || continue
+        wl_sim $name $fs $l $l --set output.store=none --set output.views=height \
+            --set output.field_cell=2 || continue
         # All stored phases, after the onset transient (the first 40 %).
         wl_row $name $fs --from $((cyc * 2 / 5))
     done
