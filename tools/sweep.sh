@@ -93,23 +93,31 @@ census() {
     echo "$nuc,$(value "nucleation rate:" "$1"),$comp,$life,$(value "mean largest area" "$1"),$(value "mean kink length per cycle:" "$1"),$start"
 }
 
-# run NAME SETS...: one simulation (settings over default.ini).
-run() {
-    name=$1; shift
+# run_in SCENE NAME SETS...: one simulation into OUTDIR/NAME.h5 (settings over
+# SCENE); run NAME SETS...: the same over default.ini.
+run_in() {
+    scene=$1; name=$2; shift 2
     h5=$out/$name.h5
-    if ! "$GSIM" "$base" -o "$h5" --force --quiet "$@" 2> "$out/$name.err"; then
+    if ! "$GSIM" "$scene" -o "$h5" --force --quiet "$@" 2> "$out/$name.err"; then
         echo "sweep.sh: $name: gransim failed: $(tail -1 "$out/$name.err")" >&2
         status=1
         return 1
     fi
     return 0
 }
+run() { run_in "$base" "$@"; }
 
-# wl_start FILE: OUTDIR/FILE becomes $csv, with its header.
-wl_start() {
+# start_table FILE HEADER: the options --cycles and --gammas over the part's
+# defaults ($cyc, $gammas); OUTDIR/FILE becomes $csv, holding HEADER.
+start_table() {
+    [ -z "$cycles" ] || cyc=$cycles
+    [ -z "$gammas_opt" ] || gammas=$gammas_opt
     csv=$out/$1
-    echo "fstar,lambda_over_H,law_over_H,ratio,lambda_sigma" > "$csv"
+    echo "$2" > "$csv"
 }
+
+# wl_start FILE: the table of a wavelength sweep.
+wl_start() { start_table "$1" "fstar,lambda_over_H,law_over_H,ratio,lambda_sigma"; }
 
 # wl_sim NAME FSTAR LX LY SETS...: one run of the wavelength sweeps (N = 6,
 # Gamma $gamma_a, $cyc cycles, 8 frames per cycle) with the parts' own stores.
@@ -143,7 +151,6 @@ wl_plot() {
 
 part_a() {
     if [ $small -eq 1 ]; then lx=160; ly=4; cyc=30; else lx=400; ly=10; cyc=200; fi
-    [ -z "$cycles" ] || cyc=$cycles
     wl_start wavelength.csv
     for fs in 0.4 0.6 0.8 1.0; do
         name=wl_f$fs
@@ -160,10 +167,8 @@ part_a() {
 part_b() {
     if [ $small -eq 1 ]; then lx=200; ly=4; cyc=40; gammas="6.0 6.4 6.8 7.2 7.6"
     else lx=1000; ly=10; cyc=400; gammas="6.0 6.2 6.4 6.6 6.8 7.0 7.2 7.4 7.6"; fi
-    [ -z "$cycles" ] || cyc=$cycles
-    [ -z "$gammas_opt" ] || gammas=$gammas_opt
-    csv=$out/bubbles.csv
-    echo "gamma,nucleations,rate_per_cycle_area,completed,mean_life,mean_max_area,kink_length,bubbles_at_start,windows_f4,windows" > "$csv"
+    start_table bubbles.csv \
+        "gamma,nucleations,rate_per_cycle_area,completed,mean_life,mean_max_area,kink_length,bubbles_at_start,windows_f4,windows"
     for g in $gammas; do
         name=pb_g$g
         echo "sweep.sh: (b) Gamma = $g ($lx x $ly, $cyc cycles)" >&2
@@ -188,26 +193,18 @@ part_b() {
 part_c() {
     if [ $small -eq 1 ]; then l=40; cyc=30; gammas="7.2 7.6"
     else l=60; cyc=80; gammas="7.2 7.4 7.6"; fi
-    [ -z "$cycles" ] || cyc=$cycles
-    [ -z "$gammas_opt" ] || gammas=$gammas_opt
-    csv=$out/bubbles3d.csv
-    echo "gamma,nucleations,rate_per_cycle_area,completed,mean_life,mean_max_area,kink_length,bubbles_at_start,background_flips" > "$csv"
+    start_table bubbles3d.csv \
+        "gamma,nucleations,rate_per_cycle_area,completed,mean_life,mean_max_area,kink_length,bubbles_at_start,background_flips"
     for g in $gammas; do
         name=pb3d_g$g
         echo "sweep.sh: (c) Gamma = $g (3D periodic $l x $l, N = 8, f* = 0.85, $cyc cycles)" >&2
-        h5=$out/$name.h5
-        if ! "$GSIM" "$here/assets/scenes/fig4d.ini" -o "$h5" --force --quiet \
+        run_in "$here/assets/scenes/fig4d.ini" $name \
             --set layer.geometry=periodic --set layer.lx=$l --set layer.ly=$l \
-            --set drive.gamma=$g --set run.cycles=$cyc --set output.views=height \
-            2> "$out/$name.err"; then
-            echo "sweep.sh: $name: gransim failed: $(tail -1 "$out/$name.err")" >&2
-            status=1
-            continue
-        fi
+            --set drive.gamma=$g --set run.cycles=$cyc --set output.views=height || continue
         # The start-up transient: the first 10 cycles (a quarter of a short run).
         from=10
         [ "$cyc" -ge 40 ] || from=$((cyc / 4))
-        "$GSTAT" "$h5" bubbles --from $from -o "$out/$name.bubbles.csv" > "$out/$name.txt" || status=1
+        "$GSTAT" "$out/$name.h5" bubbles --from $from -o "$out/$name.bubbles.csv" > "$out/$name.txt" || status=1
         flips=$(value "background phase flips:" "$out/$name.txt")
         echo "$g,$(census "$out/$name.txt"),$flips" >> "$csv"
     done
@@ -218,7 +215,6 @@ part_c() {
 # field only (what granstat's 3D wavelength reads).
 part_d() {
     if [ $small -eq 1 ]; then l=40; cyc=20; else l=100; cyc=100; fi
-    [ -z "$cycles" ] || cyc=$cycles
     wl_start wavelength3d.csv
     for fs in 0.4 0.6 0.8 1.0; do
         name=wl3d_f$fs
