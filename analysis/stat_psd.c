@@ -106,8 +106,8 @@ static int surfaces_result(sfile *f, spec_acc *st, spec_acc *sb, psd_result *r, 
     return 0;
 }
 
-int psd_surfaces(sfile *f, double at_phase, double from, double cell, psd_result *r, char *err,
-                 size_t errlen)
+int psd_surfaces(sfile *f, double at_phase, double from, double to, double cell, psd_result *r,
+                 char *err, size_t errlen)
 {
     memset(r, 0, sizeof *r);
     const sfile_info *in = sfile_get_info(f);
@@ -131,7 +131,7 @@ int psd_surfaces(sfile *f, double at_phase, double from, double cell, psd_result
         errmsg(err, errlen, "out of memory");
         goto done;
     }
-    int64_t m = strobe_pick(f, at_phase, from, frames, cycles);
+    int64_t m = strobe_pick(f, at_phase, from, to, frames, cycles);
     if (m == 0) {
         errmsg(err, errlen, "%s: no frame at the requested phase/cycles", sfile_path(f));
         rc = 2;
@@ -153,8 +153,8 @@ done:
     return rc;
 }
 
-int psd_columns(sfile *f, double at_phase, double from, double cell, psd_result *r, char *err,
-                size_t errlen)
+int psd_columns(sfile *f, double at_phase, double from, double to, double cell, psd_result *r,
+                char *err, size_t errlen)
 {
     memset(r, 0, sizeof *r);
     const sfile_info *in = sfile_get_info(f);
@@ -178,7 +178,7 @@ int psd_columns(sfile *f, double at_phase, double from, double cell, psd_result 
     }
     if (spec_acc_create(s.g.nx, s.g.ny, s.g.lx, s.g.ly, &sp, err, errlen))
         goto done;
-    int64_t m = strobe_pick(f, at_phase, from, frames, cycles);
+    int64_t m = strobe_pick(f, at_phase, from, to, frames, cycles);
     for (int64_t q = 0; q < m; q++) {
         if (cols_source_heights(&s, frames[q], h, err, errlen))
             goto done;

@@ -14,7 +14,9 @@
  * <z>(x, y) (stat_cols) of a 3D layer, its peak k0 at m >= 2.
  *
  *   psd_result r;
- *   if (psd_surfaces(f, at_phase, from, cell, &r, err, sizeof err)) ...
+ *   if (psd_surfaces(f, at_phase, from, to, cell, &r, err, sizeof err)) ...
+ *
+ * Frames of cycles from <= c < to (to = INFINITY: to the end of the run).
  *   for (int i = 1; i < r.len; i++) ... r.k[i], r.top[i], r.bot[i]
  *   psd_result_free(&r);
  *
@@ -48,11 +50,11 @@ typedef struct psd_result {
 } psd_result;
 
 /* cell: bin size along x (0: 1 sigma); at_phase NaN: every frame. */
-int psd_surfaces(sfile *f, double at_phase, double from, double cell, psd_result *r, char *err,
-                 size_t errlen);
+int psd_surfaces(sfile *f, double at_phase, double from, double to, double cell, psd_result *r,
+                 char *err, size_t errlen);
 /* cell: as cols_source_init (0: default); the (x, y) grid. */
-int psd_columns(sfile *f, double at_phase, double from, double cell, psd_result *r, char *err,
-                size_t errlen);
+int psd_columns(sfile *f, double at_phase, double from, double to, double cell, psd_result *r,
+                char *err, size_t errlen);
 void psd_result_free(psd_result *r);
 
 #endif

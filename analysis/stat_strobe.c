@@ -59,7 +59,8 @@ double strobe_landing_phase(sfile *f, double from, double contact)
 }
 
 /* Frames used by psd/wavelength: at a fixed phase when asked, else all. */
-int64_t strobe_pick(sfile *f, double at_phase, double from, int64_t *frames, int64_t *cycles)
+int64_t strobe_pick(sfile *f, double at_phase, double from, double to, int64_t *frames,
+                    int64_t *cycles)
 {
     const sfile_info *in = sfile_get_info(f);
     const double *cy = sfile_cycle(f);
@@ -67,7 +68,7 @@ int64_t strobe_pick(sfile *f, double at_phase, double from, int64_t *frames, int
     if (!isnan(at_phase)) {
         int64_t k = sfile_strobe(f, at_phase, frames, cycles, in->nframes);
         for (int64_t i = 0; i < k; i++)
-            if (cy[frames[i]] >= from) {
+            if (cy[frames[i]] >= from && cy[frames[i]] < to) {
                 frames[m] = frames[i];
                 cycles[m] = cycles[i];
                 m++;
@@ -75,7 +76,7 @@ int64_t strobe_pick(sfile *f, double at_phase, double from, int64_t *frames, int
         return m;
     }
     for (int64_t i = 0; i < in->nframes; i++)
-        if (cy[i] >= from) {
+        if (cy[i] >= from && cy[i] < to) {
             frames[m] = i;
             cycles[m] = (int64_t)floor(cy[i]);
             m++;

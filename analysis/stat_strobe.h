@@ -26,9 +26,11 @@
 #include "stat_cols.h"
 #include "stat_file.h"
 
-/* The frames at plate phase at_phase (one per cycle; NaN: every frame) from
- * cycle `from` on, with their cycles; returns how many. */
-int64_t strobe_pick(sfile *f, double at_phase, double from, int64_t *frames, int64_t *cycles);
+/* The frames at plate phase at_phase (one per cycle; NaN: every frame) of
+ * the drive cycles from <= c < to (to = INFINITY: to the end), with their
+ * cycles; returns how many. */
+int64_t strobe_pick(sfile *f, double at_phase, double from, double to, int64_t *frames,
+                    int64_t *cycles);
 
 /* The stored plate phase before the sharpest rise of the mean fraction of
  * grains within `contact` of the plate (frames from cycle `from`); NaN

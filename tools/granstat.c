@@ -112,7 +112,7 @@ static int cmd_psd(sfile *f, const gsa_opts *o_in, int wavelength_only)
     const sfile_info *in = sfile_get_info(f);
     char err[ERRLEN];
     psd_result r;
-    rc = psd_surfaces(f, o->at_phase, o->from, o->cell, &r, err, sizeof err);
+    rc = psd_surfaces(f, o->at_phase, o->from, o->to, o->cell, &r, err, sizeof err);
     if (rc)
         return rc == 2 ? gsa_bad("%s", err) : gsa_failure(err);
     psd_summary(f, o, &r);
@@ -141,10 +141,112 @@ static int cmd_psd(sfile *f, const gsa_opts *o_in, int wavelength_only)
     return rc;
 }
 
+/* The power-weighted mean k of the top spectrum over 0.6 k0 <= k <= 1.6 k0:
+ * between two modes of the box when the pattern sits between them. */
+static double band_centroid(const psd_result *r)
+{
+    double sw = 0, swk = 0;
+    for (int i = 1; i < r->len; i++)
+        if (r->k[i] >= 0.6 * r->k0 && r->k[i] <= 1.6 * r->k0 && r->top[i] > 0) {
+            sw += r->top[i];
+            swk += r->top[i] * r->k[i];
+        }
+    return sw > 0 ? swk / sw : NAN;
+}
+
+/* wavelength --every W: lambda(t), one spectrum per window of W cycles from
+ * --from on (only whole windows before --to or the end of the run), as CSV
+ * rows; the plot draws lambda/H per window against the law's. A window
+ * without frames is an error: the windows must tile the run. */
+static int wavelength_windows(sfile *f, const gsa_opts *o)
+{
+    const sfile_info *in = sfile_get_info(f);
+    const double *cy = sfile_cycle(f);
+    double cmin = INFINITY, cmax = -INFINITY;
+    for (int64_t i = 0; i < in->nframes; i++) {
+        cmin = fmin(cmin, cy[i]);
+        cmax = fmax(cmax, cy[i]);
+    }
+    /* The last frame stands for the time up to the next one. */
+    double dc = in->nframes > 1 ? (cmax - cmin) / (double)(in->nframes - 1) : 0;
+    double end = fmin(o->to, cmax + dc + 1e-9), law = phys_wavelength_law(in->fstar, in->depth);
+    int nwin = (int)floor((end - o->from) / o->every + 1e-9);
+    if (nwin < 1)
+        return gsa_bad("%s: --every %g: no whole window between cycle %g and %g", sfile_path(f),
+                       o->every, o->from, end);
+    double *xc = malloc(2 * (size_t)nwin * sizeof *xc);
+    if (!xc)
+        return gsa_failure("out of memory");
+    int cl, rc = 0, twod = cols_use_2d(in, o->grid);
+    FILE *csv = open_csv(o, &cl);
+    if (!csv) {
+        free(xc);
+        return gsa_failure("cannot open CSV output");
+    }
+    fprintf(csv, "cycle_from,cycle_to,frames,k0,lambda,lambda_over_H,lambda_centroid_over_H,"
+                 "law_over_H,ratio\n");
+    double lo = INFINITY, hi = -INFINITY;
+    for (int w = 0; w < nwin && !rc; w++) {
+        double c0 = o->from + w * o->every, c1 = c0 + o->every;
+        char err[ERRLEN];
+        psd_result r;
+        int e = twod ? psd_columns(f, o->at_phase, c0, c1, o->cell, &r, err, sizeof err)
+                     : psd_surfaces(f, o->at_phase, c0, c1, o->cell, &r, err, sizeof err);
+        if (e) {
+            rc = e == 2 ? gsa_bad("%s (window %g-%g)", err, c0, c1) : gsa_failure(err);
+            break;
+        }
+        double lam = 2 * M_PI / r.k0, lamc = 2 * M_PI / band_centroid(&r);
+        fprintf(csv, "%g,%g,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", c0, c1, r.frames, r.k0, lam,
+                lam / in->depth, lamc / in->depth, law / in->depth, lam / law);
+        xc[w] = 0.5 * (c0 + c1);
+        xc[nwin + w] = lam / in->depth;
+        lo = fmin(lo, lam / in->depth);
+        hi = fmax(hi, lam / in->depth);
+        psd_result_free(&r);
+    }
+    int rc2 = finish_csv(csv, cl, o->out);
+    rc = rc ? rc : rc2;
+    if (!rc) {
+        summary("file: %s", sfile_path(f));
+        summary("windows: %d of %g cycles from cycle %g", nwin, o->every, o->from);
+        summary("lambda/H first window: %.4f  last window: %.4f", xc[nwin], xc[2 * nwin - 1]);
+        summary("lambda/H range over windows: %.4f .. %.4f", lo, hi);
+        summary("law lambda/H = 1 + 1.1 f*^-1.32 at f* = %g: %.4f", in->fstar, law / in->depth);
+    }
+    if (!rc && o->plot) {
+        /* y: the measured lambda/H per window, then the law's, columns of nwin. */
+        char err[ERRLEN], title[256];
+        double *y = malloc(2 * (size_t)nwin * sizeof *y);
+        if (!y) {
+            free(xc);
+            return gsa_failure("out of memory");
+        }
+        for (int w = 0; w < nwin; w++) {
+            y[w] = xc[nwin + w];
+            y[nwin + w] = law / in->depth;
+        }
+        const char *labels[2] = {"measured (peak)", "law 1 + 1.1 f*^-1.32"};
+        snprintf(title, sizeof title, "lambda(t), f* %.3g, N %g, windows of %g cycles", in->fstar,
+                 in->depth, o->every);
+        if (gsfig_table(o->plot, title, "drive cycle (window centre)", "lambda / H", xc, y,
+                        (size_t)nwin, (size_t)nwin, 2, labels, err, sizeof err))
+            rc = gsa_failure(err);
+        free(y);
+    }
+    free(xc);
+    return rc;
+}
+
 /* 3D: radially averaged spectrum of <z>(x, y). */
 static int cmd_wavelength(sfile *f, const gsa_opts *o_in)
 {
     const sfile_info *in = sfile_get_info(f);
+    if (o_in->every > 0) {
+        gsa_opts oo = *o_in;
+        int rc = resolve_landing(f, &oo);
+        return rc ? rc : wavelength_windows(f, &oo);
+    }
     if (!cols_use_2d(in, o_in->grid))
         return cmd_psd(f, o_in, 1);
     gsa_opts oo = *o_in, *o = &oo;
@@ -153,7 +255,7 @@ static int cmd_wavelength(sfile *f, const gsa_opts *o_in)
         return rc;
     char err[ERRLEN];
     psd_result r;
-    rc = psd_columns(f, o->at_phase, o->from, o->cell, &r, err, sizeof err);
+    rc = psd_columns(f, o->at_phase, o->from, o->to, o->cell, &r, err, sizeof err);
     if (rc)
         return rc == 2 ? gsa_bad("%s", err) : gsa_failure(err);
     double lam = 2 * M_PI / r.k0, law = phys_wavelength_law(in->fstar, in->depth);

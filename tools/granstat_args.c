@@ -43,6 +43,9 @@ static void usage(FILE *f)
           "                     container\"): the phase before the sharpest rise of the mean\n"
           "                     fraction of grains touching the plate (needs positions)\n"
           "  --from C           ignore frames before drive cycle C (default 0)\n"
+          "  --to C             psd, wavelength: ignore frames from drive cycle C on\n"
+          "  --every W          wavelength: lambda(t), one spectrum per window of W cycles\n"
+          "                     from --from on (CSV: a row per window; --plot: against the law)\n"
           "  --cell D           bin size in sigma (default 1 along x in 1D; 2 in 2D, or the\n"
           "                     stored field's cell)\n"
           "  --grid 1d|2d       analyse along x only, or on the (x, y) plane (default: 1d\n"
@@ -100,7 +103,8 @@ static int set_number(gsa_opts *o, const char *a, const char *v, double d)
         {"--at-phase", &o->at_phase, PHASE},  {"--cell", &o->cell, POSITIVE},
         {"--from", &o->from, NONNEG},         {"--width", &o->width, POSITIVE},
         {"--smooth", &o->smooth, NONNEG},     {"--min-area", &o->min_area, NONNEG},
-        {"--contact", &o->contact, POSITIVE},
+        {"--contact", &o->contact, POSITIVE}, {"--to", &o->to, POSITIVE},
+        {"--every", &o->every, POSITIVE},
     };
     for (size_t k = 0; k < sizeof num / sizeof num[0]; k++) {
         if (strcmp(a, num[k].name))
@@ -218,6 +222,8 @@ static const struct option longopts[] = {
     {"smooth", required_argument, NULL, O_NUMBER},
     {"min-area", required_argument, NULL, O_NUMBER},
     {"contact", required_argument, NULL, O_NUMBER},
+    {"to", required_argument, NULL, O_NUMBER},
+    {"every", required_argument, NULL, O_NUMBER},
     {NULL, 0, NULL, 0},
 };
 
@@ -266,10 +272,25 @@ static int take_option(gsa_opts *o, int c, const char *name, const char *v)
     }
 }
 
+/* --to and --every: only where they act, and a window that is not empty.
+ * Returns 0, or 2 after the message. */
+static int check_windows(const gsa_opts *o)
+{
+    int spectral = !strcmp(o->cmd, "psd") || !strcmp(o->cmd, "wavelength");
+    if (isfinite(o->to) && !spectral)
+        return gsa_bad("--to: only for psd and wavelength, not %s", o->cmd);
+    if (o->every > 0 && strcmp(o->cmd, "wavelength"))
+        return gsa_bad("--every: only for wavelength, not %s", o->cmd);
+    if (!(o->to > o->from))
+        return gsa_bad("--to %g: must be above --from %g", o->to, o->from);
+    return 0;
+}
+
 int gsa_parse(int argc, char **argv, gsa_opts *o)
 {
     memset(o, 0, sizeof *o);
     o->at_phase = o->smooth = o->min_area = o->law_fstar = NAN;
+    o->to = INFINITY;
     o->width = 10;
     o->contact = 0.1;
     cli_seen seen;
@@ -305,7 +326,7 @@ int gsa_parse(int argc, char **argv, gsa_opts *o)
                           "phase", "bubbles",    "period3", "table"};
     for (size_t k = 0; k < sizeof cmds / sizeof cmds[0]; k++)
         if (!strcmp(o->cmd, cmds[k]))
-            return check_map_name(o);
+            return check_windows(o) ? 2 : check_map_name(o);
     return gsa_bad("unknown command '%s' (psd, wavelength, com, landings, phase, bubbles, period3, "
                    "table)",
                    o->cmd);

@@ -263,7 +263,18 @@ static FILE *field_run_csv(const char *name, int nx, int ny, int frames, float *
 /* Quasi-2D layer Lx = 200, Ly = 1 whose top surface is 6 + 1.5 sin(2 pi x / lambda):
  * one column of grains per unit cell in x, stacked from the plate, the top grain
  * placed so that its top (z + 1/2) is the surface exactly. */
+static void sine_store_two(const char *path, double lambda, double lambda2, int switch_frame,
+                           int frames);
+
 static void sine_store(const char *path, double lambda, int frames)
+{
+    sine_store_two(path, lambda, lambda, frames, frames);
+}
+
+/* The same layer with wavelength lambda before frame switch_frame and lambda2
+ * from it on (4 frames per cycle: frame f is in cycle f / 4). */
+static void sine_store_two(const char *path, double lambda, double lambda2, int switch_frame,
+                           int frames)
 {
     const double lx = 200;
     const int nx = 200, per = 8;
@@ -272,7 +283,8 @@ static void sine_store(const char *path, double lambda, int frames)
     for (int fr = 0; fr < frames; fr++)
         for (int i = 0; i < nx; i++) {
             double x = i + 0.5;
-            double top = 6 + 1.5 * sin(2 * PI * x / lambda + 0.3 * fr);
+            double lam = fr < switch_frame ? lambda : lambda2;
+            double top = 6 + 1.5 * sin(2 * PI * x / lam + 0.3 * fr);
             for (int k = 0; k < per; k++) {
                 float *p = pos + ((size_t)fr * n + (size_t)i * per + k) * 3;
                 /* Grains evenly between the bottom (z = 1/2) and the top grain. */
@@ -324,6 +336,45 @@ static void test_psd_sine_between_bins(void **state)
      * leakage of an unwindowed transform it is good to a half bin, dk/2 =
      * pi/Lx, i.e. dlambda = lambda^2 (dk/2) / (2 pi) = lambda^2/(2 Lx) = 0.42. */
     assert_true(fabs(lam - 13.0) < 13.0 * 13.0 / (2 * 200.0));
+}
+
+/* wavelength --every: one spectrum per window. The layer's wavelength is
+ * 200/14 for cycles 0-4 and 200/10 for cycles 4-8 (both fit the box: each
+ * lands in one bin, see test_psd_sine_commensurate), so windows of 4 cycles
+ * must give each exactly and --to 4 the first; windows of 8 would mix them.
+ * Options where they do not act, and a window longer than the run, exit 2. */
+static void test_wavelength_every(void **state)
+{
+    (void)state;
+    char path[512], csv[512], out[16384], line[512];
+    tmp_path(path, sizeof path, "sine_two.h5");
+    tmp_path(csv, sizeof csv, "sine_two.csv");
+    sine_store_two(path, 200.0 / 14, 200.0 / 10, 16, 32);
+    assert_int_equal(run(out, sizeof out, "'%s' wavelength --every 4 -o '%s'", path, csv), 0);
+    assert_non_null(strstr(out, "windows: 2 of 4 cycles from cycle 0"));
+    FILE *f = fopen(csv, "r");
+    assert_non_null(f);
+    assert_non_null(fgets(line, sizeof line, f));
+    assert_non_null(strstr(line, "cycle_from,cycle_to,frames,k0,lambda,"));
+    double want[2] = {200.0 / 14, 200.0 / 10};
+    for (int w = 0; w < 2; w++) {
+        double c0, c1, k0, lam;
+        int fr;
+        assert_non_null(fgets(line, sizeof line, f));
+        assert_int_equal(sscanf(line, "%lf,%lf,%d,%lf,%lf", &c0, &c1, &fr, &k0, &lam), 5);
+        assert_true(c0 == 4 * w && c1 == 4 * w + 4);
+        assert_int_equal(fr, 16); /* 4 frames per cycle, every phase */
+        assert_true(fabs(lam - want[w]) < 1e-3);
+    }
+    assert_null(fgets(line, sizeof line, f));
+    fclose(f);
+    assert_int_equal(run(out, sizeof out, "'%s' wavelength --to 4", path), 0);
+    assert_true(fabs(value_after(out, "lambda: ") - want[0]) < 1e-3);
+    assert_int_equal(run(out, sizeof out, "'%s' com --every 4", path), 2);
+    assert_non_null(strstr(out, "--every: only for wavelength"));
+    assert_int_equal(run(out, sizeof out, "'%s' wavelength --every 9", path), 2);
+    assert_non_null(strstr(out, "no whole window"));
+    assert_int_equal(run(out, sizeof out, "'%s' wavelength --from 5 --to 3", path), 2);
 }
 
 /* The library's surfaces: top = max z + 1/2, bottom = min z - 1/2, gaps filled. */
@@ -793,6 +844,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_psd_parseval),
         cmocka_unit_test(test_psd_sine_commensurate),
         cmocka_unit_test(test_psd_sine_between_bins),
+        cmocka_unit_test(test_wavelength_every),
         cmocka_unit_test(test_bubble_shrinking),
         cmocka_unit_test(test_two_domains_kinks),
         cmocka_unit_test(test_tracker_periodic_centroid),
