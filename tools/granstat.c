@@ -13,6 +13,7 @@
  */
 #include "granstat_args.h"
 #include "granstat_fig.h"
+#include "h5md_si.h"
 #include "outfile.h"
 #include "phys.h"
 #include "stat_cols.h"
@@ -1008,6 +1009,18 @@ int main(int argc, char **argv)
     if (!strcmp(o.cmd, "table"))
         return cmd_table(&o);
     char err[ERRLEN];
+    if (!strcmp(o.cmd, "export-si")) {
+        if (!o.out)
+            return gsa_bad("%s: export-si needs -o OUT.h5", o.file);
+        rc = si_export(o.file, o.out, o.force, o.sigma_m, o.g_si, err, sizeof err);
+        if (rc == 2)
+            return gsa_bad("%s", err);
+        if (rc)
+            return gsa_failure(err);
+        summary("wrote: %s (lengths in nm, 1 sigma = %.6g nm; time in s; velocities in m s-1)",
+                o.out, o.sigma_m * 1e9);
+        return 0;
+    }
     sfile *f;
     if (sfile_open(o.file, &f, err, sizeof err))
         return gsa_bad("%s", err);

@@ -32,6 +32,8 @@ static void usage(FILE *f)
           "              every 3 cycles, by landing class (cycle mod 3), and their kinks\n"
           "  table       (input is a CSV with a header line, e.g. from tools/sweep.sh) plot\n"
           "              columns --ycols A,B against --xcol X into --plot FILE\n"
+          "  export-si   a copy of the particles in SI-based units into -o OUT.h5 (nm, s,\n"
+          "              m s-1: MDAnalysis' H5MD reader opens it with its defaults)\n"
           "Options:\n"
           "  -o FILE            CSV output (default stdout)\n"
           "  --plot FILE        PNG plot\n"
@@ -44,6 +46,10 @@ static void usage(FILE *f)
           "                     fraction of grains touching the plate (needs positions)\n"
           "  --from C           ignore frames before drive cycle C (default 0)\n"
           "  --to C             psd, wavelength: ignore frames from drive cycle C on\n"
+          "  --sigma-m S        export-si: grain diameter in metres (default 165e-6, the\n"
+          "                     paper's bronze grains)\n"
+          "  --g G              export-si: gravity in m s^-2 (default 9.81)\n"
+          "  --force            export-si: replace an existing -o file\n"
           "  --every W          wavelength: lambda(t), one spectrum per window of W cycles\n"
           "                     from --from on (CSV: a row per window; --plot: against the law)\n"
           "  --cell D           bin size in sigma (default 1 along x in 1D; 2 in 2D, or the\n"
@@ -104,7 +110,8 @@ static int set_number(gsa_opts *o, const char *a, const char *v, double d)
         {"--from", &o->from, NONNEG},         {"--width", &o->width, POSITIVE},
         {"--smooth", &o->smooth, NONNEG},     {"--min-area", &o->min_area, NONNEG},
         {"--contact", &o->contact, POSITIVE}, {"--to", &o->to, POSITIVE},
-        {"--every", &o->every, POSITIVE},
+        {"--every", &o->every, POSITIVE},     {"--sigma-m", &o->sigma_m, POSITIVE},
+        {"--g", &o->g_si, POSITIVE},
     };
     for (size_t k = 0; k < sizeof num / sizeof num[0]; k++) {
         if (strcmp(a, num[k].name))
@@ -186,6 +193,7 @@ enum {
     O_HELP = 'h',
     O_VERSION = 256,
     O_BEFORE,
+    O_FORCE,
     O_PLOT,
     O_MAP,
     O_MAP_AT,
@@ -224,6 +232,9 @@ static const struct option longopts[] = {
     {"contact", required_argument, NULL, O_NUMBER},
     {"to", required_argument, NULL, O_NUMBER},
     {"every", required_argument, NULL, O_NUMBER},
+    {"sigma-m", required_argument, NULL, O_NUMBER},
+    {"g", required_argument, NULL, O_NUMBER},
+    {"force", no_argument, NULL, O_FORCE},
     {NULL, 0, NULL, 0},
 };
 
@@ -235,6 +246,7 @@ static int take_option(gsa_opts *o, int c, const char *name, const char *v)
     case O_HELP: usage(stdout); return -1;
     case O_VERSION: printf("granstat %s\n", GS_VERSION); return -1;
     case O_BEFORE: o->before_landing = 1; return 0;
+    case O_FORCE: o->force = 1; return 0;
     case O_OUT: o->out = v; return 0;
     case O_PLOT: o->plot = v; return 0;
     case O_MAP: o->map = v; return 0;
@@ -291,6 +303,8 @@ int gsa_parse(int argc, char **argv, gsa_opts *o)
     memset(o, 0, sizeof *o);
     o->at_phase = o->smooth = o->min_area = o->law_fstar = NAN;
     o->to = INFINITY;
+    o->sigma_m = 165e-6; /* the paper's bronze grains (Moon et al. 2002, Sec. II.B) */
+    o->g_si = 9.81;
     o->width = 10;
     o->contact = 0.1;
     cli_seen seen;
@@ -322,12 +336,12 @@ int gsa_parse(int argc, char **argv, gsa_opts *o)
         return gsa_bad("%s: no command (psd, wavelength, com, landings, phase, bubbles, "
                        "period3)",
                        o->file);
-    const char *cmds[] = {"psd",   "wavelength", "com",     "landings",
-                          "phase", "bubbles",    "period3", "table"};
+    const char *cmds[] = {"psd",     "wavelength", "com",   "landings", "phase",
+                          "bubbles", "period3",    "table", "export-si"};
     for (size_t k = 0; k < sizeof cmds / sizeof cmds[0]; k++)
         if (!strcmp(o->cmd, cmds[k]))
             return check_windows(o) ? 2 : check_map_name(o);
     return gsa_bad("unknown command '%s' (psd, wavelength, com, landings, phase, bubbles, period3, "
-                   "table)",
+                   "table, export-si)",
                    o->cmd);
 }

@@ -37,6 +37,8 @@ typedef struct gsa_opts {
     double map_at[MAX_MAPS]; /* period3: windows (last cycles) of the maps */
     int nmap_at;             /* 0: one map of the last window */
     double law_fstar;        /* --law: print the law's lambda/H at this f* (NaN: not asked) */
+    double sigma_m, g_si;    /* export-si: grain diameter (m) and g (m s^-2) */
+    int force;               /* export-si: replace an existing -o file */
 } gsa_opts;
 
 /* Parse argv into o: 0, or 2 after the message (bad arguments). */

@@ -38,8 +38,8 @@ endif
 # sim.h5 in MDAnalysis (python3-mdanalysis) against h5py, the units and the
 # layout readers need, and docs/FORMAT.md's Python example (about 10 s).
 test('h5md-readers', find_program('test_h5md_readers.sh'),
-  args : [meson.project_source_root(), gransim_exe],
-  depends : [gransim_exe], suite : 'cli', timeout : 180)
+  args : [meson.project_source_root(), gransim_exe, granstat_exe],
+  depends : [gransim_exe, granstat_exe], suite : 'cli', timeout : 180)
 
 # docs/KEYS.md holds every key of `gransim --keys` with the same default.
 test('keys-doc', find_program('test_keys_doc.sh'),

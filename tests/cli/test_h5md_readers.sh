@@ -5,12 +5,16 @@
 # MDAnalysis reads carries an H5MD `unit` (docs/FORMAT.md, "Units"); the
 # event counters are one element with a `names` attribute; the box is an
 # element with finite edges; the Python example of docs/FORMAT.md runs as it
-# stands and writes its picture.
+# stands and writes its picture. `granstat export-si` makes a copy that
+# MDAnalysis opens with its default arguments (convert_units = True): its
+# positions, velocities, times and box are the store's times the unit
+# factors of sigma = 165 um, g = 9.81 m s^-2, to float32 rounding (1e-6).
 #
-# usage: test_h5md_readers.sh SOURCE_ROOT GRANSIM
+# usage: test_h5md_readers.sh SOURCE_ROOT GRANSIM GRANSTAT
 set -u
 src=$(cd "$1" && pwd)
 G=$(cd "$(dirname "$2")" && pwd)/$(basename "$2")
+S=$(cd "$(dirname "$3")" && pwd)/$(basename "$3")
 . "$(dirname "$0")/harness.sh"
 
 # Debian's python3 (h5py, MDAnalysis, matplotlib from tools/setup.sh), not
@@ -24,6 +28,45 @@ fi
 # The default scene, 2 cycles, storing every particle series (17 frames).
 if "$G" "$src/assets/scenes/default.ini" -o sim.h5 --quiet --set run.cycles=2 \
     --set output.store=positions,velocities,angular_velocities 2> g.txt; then ok; else bad "gransim: $(cat g.txt)"; fi
+
+# The SI copy (MDAnalysis converts it to its own units: A, ps, A/ps).
+if "$S" sim.h5 export-si -o si.h5md > si.txt 2>&1; then ok; else bad "granstat export-si: $(cat si.txt)"; fi
+if "$S" sim.h5 export-si -o si.h5md > si2.txt 2>&1; then
+    bad "export-si over an existing file without --force"
+elif [ $? -eq 2 ] && grep -q 'si.h5md exists' si2.txt; then ok; else bad "export-si refusal: $(cat si2.txt)"; fi
+PYTHONWARNINGS=ignore "$py" - > si_py.out 2>&1 <<'EOF'
+import h5py
+import numpy as np
+import MDAnalysis as mda
+from MDAnalysis.coordinates.H5MD import H5MDReader
+
+f = h5py.File("sim.h5", "r")
+g = f["/particles/grains"]
+L, tau = 165e-6, (165e-6 / 9.81) ** 0.5       # sigma (m) and sqrt(sigma/g) (s)
+A = L * 1e10                                    # Angstrom per sigma
+r = H5MDReader("si.h5md")                       # the defaults: convert_units=True
+bad = []
+if r.units != {"time": "s", "length": "nm", "velocity": "m/s", "force": None}:
+    bad.append(("units", r.units))
+if r.n_frames != 17 or r.n_atoms != g["position/value"].shape[1]:
+    bad.append(("shape", r.n_frames, r.n_atoms))
+for ts in r:
+    k = ts.frame
+    if not np.allclose(ts.positions, g["position/value"][k] * A, rtol=1e-6, atol=0):
+        bad.append(("position", k))
+    # m/s -> A/ps: x 1e10 / 1e12
+    if not np.allclose(ts.velocities, g["velocity/value"][k] * (L / tau) * 1e-2, rtol=1e-6, atol=1e-12):
+        bad.append(("velocity", k))
+    if abs(ts.time - g["position/time"][k] * tau * 1e12) > 1e-9 * max(1.0, ts.time):
+        bad.append(("time", k, ts.time))
+    e = g["box/edges/value"][k].diagonal() * A
+    if not np.allclose(ts.dimensions[:3], e, rtol=1e-6) or list(ts.dimensions[3:]) != [90, 90, 90]:
+        bad.append(("box", k, ts.dimensions))
+u = mda.Universe("si.h5md")
+print(("ok: " if not bad else "FAIL: ") + "MDAnalysis with its defaults reads the SI copy " + str(bad[:3]))
+print(("ok: " if u.trajectory.n_frames == 17 else "FAIL: ") + "mda.Universe opens it")
+EOF
+if [ "$(grep -c '^ok: ' si_py.out)" -eq 2 ]; then ok; else bad "SI copy in MDAnalysis: $(tail -3 si_py.out)"; fi
 
 # Every check below prints "ok: ..." or "FAIL: ..."; exact equality, since
 # both readers return the stored float32 / float64 values unchanged, except
