@@ -181,6 +181,11 @@ static int run(char *out, size_t outlen, const char *fmt, ...)
     assert_non_null(p);
     size_t m = fread(out, 1, outlen - 1, p);
     out[m] = 0;
+    /* Drain what does not fit, so that a long output (--help) is not cut by
+     * SIGPIPE and its exit status is the program's. */
+    char sink[4096];
+    while (fread(sink, 1, sizeof sink, p) > 0)
+        ;
     int st = pclose(p);
     return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
