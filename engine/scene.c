@@ -95,10 +95,11 @@ static const keydef KEYS[] = {
     {"numerics", "rest_stack", K_INT, OFF(rest_stack), 0, 1, 0, "1", NULL,
      "1: the rest rule also holds a grain that lands slower than rest_speed on a riding grain "
      "from above its centre: the compacted layer rides the plate until take-off"},
-    {"numerics", "rider_friction", K_INT, OFF(rider_friction), 0, 1, 0, "0", NULL,
+    {"numerics", "rider_friction", K_INT, OFF(rider_friction), 0, 2, 0, "0", NULL,
      "1: a grain riding the plate feels the plate's Coulomb friction (mu of the plate, normal "
      "force m (g + a_p)) as the chatter it replaces would: it rolls unless the ride is too short; "
-     "0: it slides without friction and keeps its spin"},
+     "2: so does a grain the rest rule holds on another rider (rest_stack), through the grains "
+     "below it; 0: riders slide without friction and keep their spin"},
     {"numerics", "tc", K_REAL, OFF(tc), 0, 1, 0, "0.0001", NULL,
      "TC model: a collision is elastic when a partner collided less than tc ago; 0 = off"},
     {"numerics", "root_tol", K_REAL, OFF(root_tol), 0, 1e-3, 1, "1e-10", NULL,

@@ -74,8 +74,8 @@ typedef struct scene {
     scene_material grain, plate, wall;
 
     /* [numerics] */
-    double rest_speed;   /* rest rule threshold on the plate (sqrt(g sigma)) */
-    int rider_friction;  /* plate riders feel Coulomb friction (col_ride_friction) */
+    double rest_speed; /* rest rule threshold on the plate (sqrt(g sigma)) */
+    int rider_friction; /* 1: plate riders feel Coulomb friction (col_ride_friction); 2: stacked ones too */
     int rest_stack;      /* rest rule also for grains landing slowly on riders */
     double tc;           /* TC model time (sqrt(sigma/g)); 0 = off */
     double root_tol;     /* gap accepted as contact by the root search (sigma) */

@@ -125,10 +125,15 @@ static void start_riding(sim *s, grain *q, double h, int count)
     /* A grain that lands on the plate (not on another rider) feels the
      * plate's friction over the ride, given at its start (col_ride_friction):
      * the normal impulse per mass is the integral of g + a_p from now to
-     * take-off. Only at the start (count = 1): a rider that stays on the plate
+     * take-off. With rider_friction = 2 a grain stacked on a rider gets the
+     * same (docs/FIDELITY.md section 9): it is pressed into the grains below
+     * by the same g + a_p, and the chatter the stacking rule replaces would
+     * carry friction at those contacts as at the plate. Without it a stacked
+     * grain slides on at its landing speed and keeps its height even after it
+     * has left the grain below. Only at the start (count = 1): a rider that stays on the plate
      * through a contact with another rider has had its ride's friction, and
      * giving it again at every such contact would count it many times. */
-    if (s->sc.rider_friction && count == 1 && h == A_RAD) {
+    if (s->sc.rider_friction && count == 1 && (h == A_RAD || s->sc.rider_friction == 2)) {
         double tend = isfinite(toff) ? toff : s->now + drive_period(s->dr);
         double P = s->g * (tend - s->now) + drive_v(s->dr, tend) - drive_v(s->dr, s->now);
         col_ride_friction(&s->sc.plate, P, q->v, COLD(s, q)->w);

@@ -154,6 +154,63 @@ static void test_two_grains_in_contact(void **state)
     sim_destroy(s);
 }
 
+/* A grain that lands slowly on a rider from above, sliding fast across it:
+ * the stacking rule holds it (rest_stack), and with rider_friction = 2 it
+ * gets the plate's Coulomb friction over its ride as a grain on the plate
+ * does (engine/sim.c start_riding), which on a still plate (an unbounded
+ * ride) brings its contact point to rest: it rolls, g_t = v - a w x z = 0,
+ * keeping about 5/7 of v_x (col_ride_friction). The landing's own friction takes
+ * at most mu |J_n| ~ 0.5 x 1.7 x 0.045 = 0.04 of the 0.5 (e(u) ~ 1 at
+ * u = 0.045), so with rider_friction = 1 (the plate's riders only) the
+ * stacked grain keeps sliding at more than 0.45 and its slip stays above
+ * 0.4: the test fails on that rule. 1e-9: the rounding of a few operations. */
+static void stacked_rider(int rider_friction, double v_out[3], double w_out[3], uint64_t *rest)
+{
+    static scene sc;
+    char rf[64];
+    snprintf(rf, sizeof rf, "numerics.rider_friction=%d", rider_friction);
+    const char *sets[] = {"layer.lx=5",
+                          "layer.ly=5",
+                          "layer.depth=0.08",
+                          "drive.gamma=0",
+                          "run.settle_cycles=0",
+                          "numerics.check_every=1",
+                          rf};
+    load(&sc, sets, 7);
+    sim *s = sim_create(&sc, err, sizeof err);
+    assert_non_null(s);
+    /* B 1e-3 above A's top: it lands at sqrt(2 g 1e-3) = 0.045 < rest_speed. */
+    double pos[6] = {2.5, 2.5, 0.5, 2.5, 2.5, 1.501}, vel[6] = {0, 0, 0, 0.5, 0, 0};
+    if (sim_set_state(s, pos, vel, NULL, err, sizeof err) || sim_advance(s, 0.1, err, sizeof err))
+        fail_msg("%s", err);
+    double p[6], v[6], w[6];
+    sim_state(s, p, v, w);
+    memcpy(v_out, v + 3, 3 * sizeof *v_out);
+    memcpy(w_out, w + 3, 3 * sizeof *w_out);
+    *rest = sim_get_counters(s)->rest;
+    sim_destroy(s);
+}
+
+static void test_stacked_rider_friction(void **state)
+{
+    (void)state;
+    double v[3], w[3];
+    uint64_t rest;
+    stacked_rider(2, v, w, &rest);
+    double slip = hypot(v[0] - 0.5 * w[1], v[1] + 0.5 * w[0]);
+    print_message("rider_friction = 2: v = (%.6g %.6g %.6g), slip %.3g, rest events %llu\n", v[0],
+                  v[1], v[2], slip, (unsigned long long)rest);
+    assert_true(rest >= 2); /* A on the plate, B on A */
+    assert_true(slip < 1e-9);
+    /* Rolling took 2/7 of a slip of more than 0.45: v_x <= 0.5 - (2/7) 0.45. */
+    assert_true(v[0] > 0.3 && v[0] < 0.5 - 2.0 / 7.0 * 0.45);
+    stacked_rider(1, v, w, &rest);
+    slip = hypot(v[0] - 0.5 * w[1], v[1] + 0.5 * w[0]);
+    print_message("rider_friction = 1: v_x = %.6g, slip %.3g\n", v[0], slip);
+    assert_true(rest >= 2);
+    assert_true(slip > 0.4);
+}
+
 /* A grain rolling along a still plate straight at another grain at rest:
  * a grazing plate contact (it rides the plate), then a head-on pair contact. */
 static void test_grazing_plate_contact(void **state)
@@ -382,6 +439,7 @@ int main(void)
         cmocka_unit_test(test_checker_catches_violations),
         cmocka_unit_test(test_two_grains_in_contact),
         cmocka_unit_test(test_grazing_plate_contact),
+        cmocka_unit_test(test_stacked_rider_friction),
         cmocka_unit_test(test_stiff_scenes),
         cmocka_unit_test(test_drive_protocol),
         cmocka_unit_test(test_reproducible),
