@@ -16,6 +16,7 @@
 #include <ini.h>
 
 #include "fields.h"
+#include "geom.h"
 #include "grid.h"
 
 enum kind { K_REAL, K_INT, K_I64, K_U64, K_CHOICE, K_STR, K_FLAGS };
@@ -643,8 +644,8 @@ int scene_validate(scene *s, const char *where, char *err, size_t errlen)
                      (long long)s->particles);
             return 2;
         }
-        /* the periodic cube of edge (n pi / 6 / packing)^(1/3), as the engine makes it */
-        double L = cbrt((double)s->particles * M_PI / 6.0 / s->packing);
+        /* the periodic cube the engine makes */
+        double L = geom_hardsphere_edge((double)s->particles, s->packing);
         double cell = s->common_bed ? GRID_CELL_EXACT : GRID_CELL_MIN; /* sim.c grid_create */
         double emin = ceil(grid_min_periodic_edge(cell) * 1e6) / 1e6;
         if (L < emin) {

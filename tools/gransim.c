@@ -21,6 +21,7 @@
 
 #include "checkpoint.h"
 #include "fields.h"
+#include "geom.h"
 #include "cli.h"
 #include "h5store.h"
 #include "outfile.h"
@@ -523,25 +524,29 @@ static void on_progress(void *user, double done, double cycles, const sim_counte
 /* The box of /particles/grains/box (FORMAT.md): x and y the layer's edges
  * (1 for the plane of dimension 2), z the height of the engine's cell grid,
  * from the plate's lowest position -A up to A + 3 N + 10 (A the largest
- * plate amplitude of the run). z has no wall: a grain may fly above it. */
+ * plate amplitude of the run). z has no wall: a grain may fly above it. A
+ * hardsphere scene's box is its periodic cube and its clock's unit 1. */
 static void store_geometry(const scene *sc, size_t n, h5s_geom *geo)
 {
-    *geo = (h5s_geom){.n = n, .frequency = scene_frequency(sc), .period = scene_period(sc)};
+    layer_geom g;
+    geom_from_scene(sc, &g);
+    *geo = (h5s_geom){.n = n, .frequency = scene_frequency(sc), .period = g.period};
     double w = 2.0 * M_PI * geo->frequency;
-    geo->edges[2] = 2.0 * scene_gamma_max(sc) / (w * w) + 3.0 * sc->depth + 10.0;
+    geo->edges[2] = 2.0 * g.gamma_max / (w * w) + 3.0 * g.depth + 10.0;
     if (sc->geometry == SCENE_CYLINDER) {
-        geo->edges[0] = geo->edges[1] = sc->diameter;
+        geo->edges[0] = g.lx;
+        geo->edges[1] = g.ly;
         geo->boundary[0] = geo->boundary[1] = geo->boundary[2] = "none";
     } else if (sc->geometry == SCENE_HARDSPHERE) {
-        double L = cbrt((double)n * M_PI / 6.0 / sc->packing);
+        double L = geom_hardsphere_edge((double)n, sc->packing);
         geo->edges[0] = geo->edges[1] = geo->edges[2] = L;
         geo->boundary[0] = geo->boundary[1] = geo->boundary[2] = "periodic";
-        geo->frequency = geo->period = 1.0;
+        geo->frequency = 1.0;
     } else {
-        geo->edges[0] = sc->lx;
-        geo->edges[1] = sc->dimension == 3 ? sc->ly : 1.0;
+        geo->edges[0] = g.lx;
+        geo->edges[1] = g.dimension == 3 ? g.ly : 1.0;
         geo->boundary[0] = "periodic";
-        geo->boundary[1] = sc->dimension == 3 ? "periodic" : "none";
+        geo->boundary[1] = g.dimension == 3 ? "periodic" : "none";
         geo->boundary[2] = "none";
     }
 }

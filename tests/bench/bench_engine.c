@@ -27,6 +27,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "geom.h"
 #include "scene.h"
 #include "sim.h"
 
@@ -141,7 +142,7 @@ static sim *hs_create(const char *nstr, const char *phistr, int sc, scene *scn, 
         return NULL;
     }
     size_t N = sim_count(s);
-    *L = cbrt((double)N * M_PI / 6.0 / scn->packing); /* as sim_create's box */
+    *L = geom_hardsphere_edge((double)N, scn->packing); /* as sim_create's box */
     if (!sc)
         return s;
     if (*L / lattice_cells(N, 1) <= 1.0) {
