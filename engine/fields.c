@@ -9,7 +9,8 @@
 #define GRAIN_RADIUS 0.5 /* a = sigma / 2 */
 
 struct fields {
-    fields_geom g;
+    layer_geom g;
+    size_t slab_max;
     int views;
     size_t nx, ny, ncell;
     double cx, cy, ox, oy; /* cell size, origin */
@@ -91,15 +92,16 @@ const char *fields_view_name(int bit)
 
 const char *fields_error(const fields *f) { return f ? f->err : "no fields object"; }
 
-static int check_geom(const fields_geom *g, int views, char *err, size_t errlen)
+static int check_geom(const layer_geom *g, int views, char *err, size_t errlen)
 {
     if (g->dimension != 2 && g->dimension != 3) {
         snprintf(err, errlen, "fields: dimension %d, expected 2 or 3", g->dimension);
         return -1;
     }
-    if (!(g->cell > 0.0) || !(g->lx >= g->cell) || (g->dimension == 3 && !(g->ly >= g->cell))) {
+    if (!(g->field_cell > 0.0) || !(g->lx >= g->field_cell) ||
+        (g->dimension == 3 && !(g->ly >= g->field_cell))) {
         snprintf(err, errlen, "fields: box %g x %g with cell %g gives no grid", g->lx, g->ly,
-                 g->cell);
+                 g->field_cell);
         return -1;
     }
     if (views & ~FIELDS_VIEW_ALL) {
@@ -112,15 +114,15 @@ static int check_geom(const fields_geom *g, int views, char *err, size_t errlen)
 /* FORMAT.md: nx = round(Lx / cell), ny = round(Ly / cell); dimension 2 has one row at y = 0. */
 static void set_grid(fields *f)
 {
-    const fields_geom *g = &f->g;
-    f->nx = (size_t)lround(g->lx / g->cell);
+    const layer_geom *g = &f->g;
+    f->nx = (size_t)lround(g->lx / g->field_cell);
     f->cx = g->lx / (double)f->nx;
     if (g->dimension == 2) {
         f->ny = 1;
-        f->cy = g->cell;
-        f->oy = -0.5 * g->cell;
+        f->cy = g->field_cell;
+        f->oy = -0.5 * g->field_cell;
     } else {
-        f->ny = (size_t)lround(g->ly / g->cell);
+        f->ny = (size_t)lround(g->ly / g->field_cell);
         f->cy = g->ly / (double)f->ny;
         f->oy = g->cylinder ? -0.5 * g->ly : 0.0;
     }
@@ -171,7 +173,7 @@ static int alloc_all(fields *f)
     return 0;
 }
 
-fields *fields_create(const fields_geom *g, int views, char *err, size_t errlen)
+fields *fields_create(const layer_geom *g, size_t slab_max, int views, char *err, size_t errlen)
 {
     if (!g || check_geom(g, views, err, errlen))
         return NULL;
@@ -181,6 +183,7 @@ fields *fields_create(const fields_geom *g, int views, char *err, size_t errlen)
         return NULL;
     }
     f->g = *g;
+    f->slab_max = slab_max;
     f->views = views;
     set_grid(f);
     if (alloc_all(f)) {
@@ -241,7 +244,7 @@ static int in_band(const fields *f, const float *p, double c, double w)
  * bubble's diameter, not an average over the whole box. */
 static int in_strip(const fields *f, const float *p)
 {
-    return in_band(f, p, f->g.strip_y, f->g.strip_width);
+    return in_band(f, p, f->g.spacetime_y, f->g.spacetime_width);
 }
 
 /* One pass over the grains: column sums and maxima, x-bin sums. The
@@ -303,7 +306,7 @@ static int in_slab(const fields *f, const float *p)
 /* The slab arrays are sized at the first frame (FORMAT.md: 1.5 x its count). */
 static int size_slab(fields *f, size_t n, const float *pos)
 {
-    size_t m = f->g.slab_max;
+    size_t m = f->slab_max;
     if (m == 0) {
         size_t c = 0;
         for (size_t k = 0; k < n; k++)

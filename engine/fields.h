@@ -12,10 +12,15 @@
  * Dimension 2 (centres in the x-z plane): ny = 1, the single row has centre
  * y = 0 and height `cell`.
  *
+ * The geometry is the layer's (engine/geom.h): the box or cylinder, the
+ * cell field_cell, the side view's slab (slab_y, slab_width) and the
+ * space-time plot's strip (spacetime_y, spacetime_width); its drive numbers
+ * are not used here.
+ *
  * Usage:
- *     fields_geom g = { .dimension = 3, .lx = 200, .ly = 10, .cell = 1,
- *                       .slab_y = 5, .slab_width = 2 };
- *     fields *f = fields_create(&g, FIELDS_VIEW_TOP | FIELDS_VIEW_SIDE, err, sizeof err);
+ *     layer_geom g;
+ *     geom_from_scene(sc, &g);                        // or h5read's info->geom
+ *     fields *f = fields_create(&g, 0, FIELDS_VIEW_TOP | FIELDS_VIEW_SIDE, err, sizeof err);
  *     fields_compute(f, n, pos, vel, plate_z);        // every frame
  *     const float *h = fields_get(f, FIELDS_SURFACE_HEIGHT, dims); // dims = {ny, nx, 0}
  *     fields_destroy(f);
@@ -24,6 +29,8 @@
 #define GS_FIELDS_H
 
 #include <stddef.h>
+
+#include "geom.h"
 
 /* The views. A view is one row of FIELDS_VIEWS (fields.c): its bit, its name
  * in [output] views and granrender --view, the fields the store writes for
@@ -74,31 +81,21 @@ enum fields_which {
     FIELDS_MOMENTUM_H,         /* [ny][nx] mean sqrt(vx^2 + vy^2), NaN where empty */
     FIELDS_MOMENTUM_Z,         /* [ny][nx] mean vz, NaN where empty */
     FIELDS_SPACETIME_PX,       /* [nx] mean vx of grains with x in the bin and
-                                * |y - strip_y| < strip_width/2, NaN where empty */
+                                * |y - spacetime_y| < spacetime_width/2, NaN where empty */
     FIELDS_SLAB_POSITION,      /* [nslab][3] grains with |y - slab_y| < w/2, NaN padded */
     FIELDS_SLAB_VELOCITY,      /* [nslab][3] their velocities, NaN padded */
     FIELDS_COUNT
 };
 
-typedef struct fields_geom {
-    int dimension;      /* 2 or 3 */
-    int cylinder;       /* 1: cylinder of diameter lx centred on x = y = 0 */
-    double lx, ly;      /* box edges (sigma); cylinder: lx = ly = D; ly unused in 2D */
-    double cell;        /* [output] field_cell (sigma), > 0 */
-    double slab_y;      /* side view: slab centre in y */
-    double slab_width;  /* side view: slab thickness; <= 0 takes every grain */
-    double strip_y;     /* spacetime: centre in y of the strip averaged */
-    double strip_width; /* spacetime: its width; <= 0 (or unset) takes every grain */
-    size_t slab_max;    /* rows of the slab arrays; 0 = 1.5 x the first frame's count
-                           (known after the first fields_compute: a store declaring
-                           its slab datasets calls that first, or sets slab_max) */
-} fields_geom;
-
 typedef struct fields fields;
 
 /* `views` is an OR of FIELDS_VIEW_* bits; only those fields are computed.
- * Returns NULL with a message in err on bad geometry or no memory. */
-fields *fields_create(const fields_geom *g, int views, char *err, size_t errlen);
+ * slab_max: rows of the slab arrays; 0 = 1.5 x the first frame's count
+ * (known after the first fields_compute: a store declaring its slab datasets
+ * calls that first, or gives slab_max). Returns NULL with a message in err on
+ * bad geometry (dimension 2 or 3; lx, and ly in 3D, >= field_cell > 0) or no
+ * memory. */
+fields *fields_create(const layer_geom *g, size_t slab_max, int views, char *err, size_t errlen);
 void fields_destroy(fields *f);
 
 /* Bin one frame. pos, vel: [n][3] (vel may be NULL when no requested view

@@ -114,17 +114,16 @@ double view_pixels_per_sigma(const view *v) { return v->pps; }
 static int make_binner(view *v, char *err, size_t errlen)
 {
     const simfile_info *in = &v->info;
-    fields_geom g = {.dimension = in->dimension,
-                     .cylinder = in->cylinder,
-                     .lx = in->lx,
-                     .ly = in->ly,
-                     .cell = in->field_cell,
-                     .slab_y = in->slab_y,
-                     .slab_width = in->slab_width,
-                     .strip_y = in->spacetime_y,
-                     .strip_width = in->spacetime_width,
-                     .slab_max = in->n};
-    v->fl = fields_create(&g, v->kind, err, errlen);
+    layer_geom g = {.dimension = in->dimension,
+                    .cylinder = in->cylinder,
+                    .lx = in->lx,
+                    .ly = in->ly,
+                    .field_cell = in->field_cell,
+                    .slab_y = in->slab_y,
+                    .slab_width = in->slab_width,
+                    .spacetime_y = in->spacetime_y,
+                    .spacetime_width = in->spacetime_width};
+    v->fl = fields_create(&g, in->n, v->kind, err, errlen);
     if (!v->fl)
         return -1;
     fields_grid(v->fl, &v->nx, &v->ny, v->cell, v->origin);

@@ -387,23 +387,6 @@ typedef struct runstate {
     double wall0;
 } runstate;
 
-/* Field grid of the scene (FORMAT.md, "View fields"). */
-static fields_geom scene_fields_geom(const scene *sc)
-{
-    int cyl = sc->geometry == SCENE_CYLINDER;
-    fields_geom g = {.dimension = sc->dimension,
-                     .cylinder = cyl,
-                     .lx = cyl ? sc->diameter : sc->lx,
-                     .ly = cyl ? sc->diameter : sc->ly,
-                     .cell = sc->field_cell,
-                     .slab_y = sc->slab_y,
-                     .slab_width = sc->slab_width,
-                     .strip_y = sc->spacetime_y,
-                     .strip_width = sc->spacetime_width,
-                     .slab_max = 0};
-    return g;
-}
-
 /* A slab that spans the whole box in y holds every grain: size it n rows
  * exactly, not fields' 1.5 x the first frame (room for grains drifting in). */
 static int slab_is_all(const scene *sc)
@@ -564,10 +547,9 @@ static int open_store(runstate *rs, const scene *sc, const char *out, int force,
     }
     rs->vs.f = NULL;
     if (sc->views) {
-        fields_geom fg = scene_fields_geom(sc);
-        if (slab_is_all(sc))
-            fg.slab_max = n;
-        rs->vs.f = fields_create(&fg, sc->views, err, errlen);
+        layer_geom g;
+        geom_from_scene(sc, &g);
+        rs->vs.f = fields_create(&g, slab_is_all(sc) ? n : 0, sc->views, err, errlen);
         if (!rs->vs.f)
             return 2;
     }
@@ -589,9 +571,9 @@ static int reopen_store(runstate *rs, const scene *sc, const char *file, const c
     rs->store = h5s_reopen(file, path, sc, &geo, &rc, err, errlen);
     if (!rs->store || !sc->views)
         return rs->store ? 0 : rc;
-    fields_geom fg = scene_fields_geom(sc);
+    size_t slab_max = 0;
     if (slab_is_all(sc)) {
-        fg.slab_max = n;
+        slab_max = n;
     } else if (sc->views & FIELDS_VIEW_SIDE) {
         int64_t rows = h5s_stored_rows(rs->store, "/particles/grains/slab/position/value");
         if (rows < 1 || rows > (int64_t)n) {
@@ -601,9 +583,11 @@ static int reopen_store(runstate *rs, const scene *sc, const char *file, const c
                      file, n);
             return 2;
         }
-        fg.slab_max = (size_t)rows;
+        slab_max = (size_t)rows;
     }
-    rs->vs.f = fields_create(&fg, sc->views, err, errlen);
+    layer_geom g;
+    geom_from_scene(sc, &g);
+    rs->vs.f = fields_create(&g, slab_max, sc->views, err, errlen);
     return rs->vs.f ? 0 : 2;
 }
 
@@ -629,11 +613,12 @@ static int open_movie(runstate *rs, const opts *o, const scene *sc, size_t n, ch
         snprintf(err, errlen, "--movie: a hardsphere scene has no plate and no layer to view");
         return 2;
     }
-    fields_geom fg = scene_fields_geom(sc);
+    layer_geom lg;
+    geom_from_scene(sc, &lg);
     insitu_geom g = {.dimension = sc->dimension,
-                     .cylinder = fg.cylinder,
-                     .lx = fg.lx,
-                     .ly = fg.ly,
+                     .cylinder = lg.cylinder,
+                     .lx = lg.lx,
+                     .ly = lg.ly,
                      .field_cell = sc->field_cell,
                      .slab_y = sc->slab_y,
                      .slab_width = sc->slab_width,

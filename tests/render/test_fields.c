@@ -15,9 +15,9 @@
 static fields *box(double lx, double ly, double cell, int views)
 {
     char err[256];
-    fields_geom g = {
-        .dimension = 3, .lx = lx, .ly = ly, .cell = cell, .slab_y = 2.0, .slab_width = 1.0};
-    fields *f = fields_create(&g, views, err, sizeof err);
+    layer_geom g = {
+        .dimension = 3, .lx = lx, .ly = ly, .field_cell = cell, .slab_y = 2.0, .slab_width = 1.0};
+    fields *f = fields_create(&g, 0, views, err, sizeof err);
     assert_non_null(f);
     return f;
 }
@@ -98,7 +98,7 @@ static void test_slab(void **st)
     fields_destroy(f);
 }
 
-/* Space-time strip: only grains with |y - strip_y| < w/2 enter <p_x>(x)
+/* Space-time strip: only grains with |y - spacetime_y| < w/2 enter <p_x>(x)
  * (Fig. 11b's cut through a bubble); width 0 (unset) takes them all. */
 static void test_strip(void **st)
 {
@@ -106,17 +106,21 @@ static void test_strip(void **st)
     char err[256];
     float pos[] = {0.5f, 1.0f, 1.0f, 0.5f, 3.0f, 1.0f, 0.6f, 1.4f, 2.0f, 2.5f, 3.2f, 1.0f};
     float vel[] = {2.0f, 0, 0, 10.0f, 0, 0, 4.0f, 0, 0, -1.0f, 0, 0};
-    fields_geom g = {
-        .dimension = 3, .lx = 4, .ly = 4, .cell = 1, .strip_y = 1.0, .strip_width = 1.0};
-    fields *f = fields_create(&g, FIELDS_VIEW_SPACETIME, err, sizeof err);
+    layer_geom g = {.dimension = 3,
+                    .lx = 4,
+                    .ly = 4,
+                    .field_cell = 1,
+                    .spacetime_y = 1.0,
+                    .spacetime_width = 1.0};
+    fields *f = fields_create(&g, 0, FIELDS_VIEW_SPACETIME, err, sizeof err);
     assert_non_null(f);
     assert_int_equal(fields_compute(f, 4, pos, vel, 0.0), 0);
     const float *px = fields_get(f, FIELDS_SPACETIME_PX, NULL);
     assert_float_equal(px[0], (2.0 + 4.0) / 2, 1e-6); /* y = 1.0 and 1.4 in, 3.0 out */
     assert_true(isnan(px[2]));                        /* its only grain is at y = 3.2 */
     fields_destroy(f);
-    g.strip_width = 0.0;
-    f = fields_create(&g, FIELDS_VIEW_SPACETIME, err, sizeof err);
+    g.spacetime_width = 0.0;
+    f = fields_create(&g, 0, FIELDS_VIEW_SPACETIME, err, sizeof err);
     assert_non_null(f);
     assert_int_equal(fields_compute(f, 4, pos, vel, 0.0), 0);
     px = fields_get(f, FIELDS_SPACETIME_PX, NULL);
@@ -130,8 +134,8 @@ static void test_cylinder(void **st)
 {
     (void)st;
     char err[256];
-    fields_geom g = {.dimension = 3, .cylinder = 1, .lx = 10, .ly = 10, .cell = 1};
-    fields *f = fields_create(&g, FIELDS_VIEW_HEIGHT, err, sizeof err);
+    layer_geom g = {.dimension = 3, .cylinder = 1, .lx = 10, .ly = 10, .field_cell = 1};
+    fields *f = fields_create(&g, 0, FIELDS_VIEW_HEIGHT, err, sizeof err);
     assert_non_null(f);
     double org[2];
     fields_grid(f, NULL, NULL, NULL, org);
@@ -150,8 +154,8 @@ static void test_2d_and_errors(void **st)
 {
     (void)st;
     char err[256];
-    fields_geom g = {.dimension = 2, .lx = 8, .cell = 2};
-    fields *f = fields_create(&g, FIELDS_VIEW_HEIGHT | FIELDS_VIEW_SPACETIME, err, sizeof err);
+    layer_geom g = {.dimension = 2, .lx = 8, .field_cell = 2};
+    fields *f = fields_create(&g, 0, FIELDS_VIEW_HEIGHT | FIELDS_VIEW_SPACETIME, err, sizeof err);
     assert_non_null(f);
     size_t nx, ny;
     fields_grid(f, &nx, &ny, NULL, NULL);
@@ -166,8 +170,8 @@ static void test_2d_and_errors(void **st)
     assert_int_equal(fields_compute(f, 3, pos, NULL, 0.0), -1);
     assert_non_null(strstr(fields_error(f), "velocities"));
     fields_destroy(f);
-    fields_geom bad = {.dimension = 3, .lx = 8, .ly = 8, .cell = 0};
-    assert_null(fields_create(&bad, FIELDS_VIEW_TOP, err, sizeof err));
+    layer_geom bad = {.dimension = 3, .lx = 8, .ly = 8, .field_cell = 0};
+    assert_null(fields_create(&bad, 0, FIELDS_VIEW_TOP, err, sizeof err));
     assert_non_null(strstr(err, "cell"));
 }
 
