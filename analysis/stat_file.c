@@ -20,7 +20,7 @@ static int check_params(sfile *f, char *err, size_t errlen)
 {
     const h5r_info *r = h5r_get_info(f->r);
     sfile_info *in = &f->info;
-    if (isnan(r->period) || isnan(r->depth)) {
+    if (isnan(r->geom.period) || isnan(r->geom.depth)) {
         errmsg(err, errlen,
                "%s: /parameters/drive period or /parameters/layer depth missing "
                "(not a gransim store?)",
@@ -31,15 +31,15 @@ static int check_params(sfile *f, char *err, size_t errlen)
         errmsg(err, errlen, "%s: /particles/grains/box/edges missing", r->path);
         return -1;
     }
-    *in = (sfile_info){.dimension = r->dimension,
-                       .cylinder = r->cylinder,
+    *in = (sfile_info){.dimension = r->geom.dimension,
+                       .cylinder = r->geom.cylinder,
                        .lx = r->edges[0],
                        .ly = r->edges[1],
-                       .depth = r->depth,
-                       .fstar = r->fstar,
-                       .gamma = r->gamma,
-                       .period = r->period,
-                       .field_cell = r->field_cell,
+                       .depth = r->geom.depth,
+                       .fstar = r->geom.fstar,
+                       .gamma = r->geom.gamma,
+                       .period = r->geom.period,
+                       .field_cell = r->geom.field_cell,
                        .nframes = (int64_t)r->frames};
     if (!(in->lx > 0) || !(in->period > 0) || !(in->depth > 0)) {
         errmsg(err, errlen, "%s: box edges, period or depth not positive", r->path);

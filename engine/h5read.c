@@ -512,23 +512,26 @@ static void read_params(h5r *f)
     const double *edges = in->edges;
     char geom[64];
     attr_string(h, "/parameters/layer", "geometry", geom, sizeof geom);
-    in->cylinder =
+    layer_geom *g = &in->geom, d;
+    geom_defaults(&d);
+    *g = d;
+    g->cylinder =
         !strcmp(geom, "cylinder") || (!geom[0] && edges[2] == 0.0 && edges[0] == edges[1]);
     double dim = attr_double(h, "/parameters/layer", "dimension",
-                             attr_double(h, "/particles/grains/box", "dimension", 3));
-    in->dimension = dim == 2.0 ? 2 : 3; /* (the box says 3 for a 2-D layer too) */
-    double d = attr_double(h, "/parameters/layer", "diameter", NAN);
-    in->lx = in->cylinder && d > 0 ? d : attr_double(h, "/parameters/layer", "lx", edges[0]);
-    in->ly = in->cylinder && d > 0 ? d : attr_double(h, "/parameters/layer", "ly", edges[1]);
-    in->field_cell = attr_double(h, "/parameters/output", "field_cell", 1.0);
-    in->slab_y = attr_double(h, "/parameters/output", "slab_y", 0.0);
-    in->slab_width = attr_double(h, "/parameters/output", "slab_width", 1e9);
-    in->spacetime_y = attr_double(h, "/parameters/output", "spacetime_y", 0.0);
-    in->spacetime_width = attr_double(h, "/parameters/output", "spacetime_width", 1e9);
-    in->gamma = attr_double(h, "/parameters/drive", "gamma", NAN);
-    in->fstar = attr_double(h, "/parameters/drive", "fstar", NAN);
-    in->period = attr_double(h, "/parameters/drive", "period", NAN);
-    in->depth = attr_double(h, "/parameters/layer", "depth", NAN);
+                             attr_double(h, "/particles/grains/box", "dimension", d.dimension));
+    g->dimension = dim == 2.0 ? 2 : 3; /* (the box says 3 for a 2-D layer too) */
+    double dia = attr_double(h, "/parameters/layer", "diameter", NAN);
+    g->lx = g->cylinder && dia > 0 ? dia : attr_double(h, "/parameters/layer", "lx", edges[0]);
+    g->ly = g->cylinder && dia > 0 ? dia : attr_double(h, "/parameters/layer", "ly", edges[1]);
+    g->field_cell = attr_double(h, "/parameters/output", "field_cell", d.field_cell);
+    g->slab_y = attr_double(h, "/parameters/output", "slab_y", d.slab_y);
+    g->slab_width = attr_double(h, "/parameters/output", "slab_width", d.slab_width);
+    g->spacetime_y = attr_double(h, "/parameters/output", "spacetime_y", d.spacetime_y);
+    g->spacetime_width = attr_double(h, "/parameters/output", "spacetime_width", d.spacetime_width);
+    g->gamma = attr_double(h, "/parameters/drive", "gamma", d.gamma);
+    g->fstar = attr_double(h, "/parameters/drive", "fstar", d.fstar);
+    g->period = attr_double(h, "/parameters/drive", "period", d.period);
+    g->depth = attr_double(h, "/parameters/layer", "depth", d.depth);
     /* Grain count: the arrays' own length when the file has them (it is what
      * is drawn), else particles_actual, the count gransim created. The
      * `particles` attribute is the scene key, a count only in hardsphere
@@ -538,8 +541,8 @@ static void read_params(h5r *f)
     double np =
         !strcmp(geom, "hardsphere") ? attr_double(h, "/parameters/layer", "particles", NAN) : NAN;
     in->particles = in->n > 0 ? in->n : na > 0 ? (size_t)na : np > 0 ? (size_t)np : 0;
-    if (!(in->lx > 0))
-        in->lx = NAN; /* a box without an x extent: none */
+    if (!(g->lx > 0))
+        g->lx = NAN; /* a box without an x extent: none */
     char st[32];
     attr_string(h, "/", "status", st, sizeof st);
     in->complete = !strcmp(st, "complete");
@@ -651,11 +654,11 @@ static int open_all(h5r *f, char *err, size_t errlen)
     if (check_params(f, err, errlen))
         return -1;
     read_params(f);
-    const h5r_info *in = &f->info;
+    const layer_geom *g = &f->info.geom;
     char e[256];
-    if (in->lx > 0 && in->field_cell > 0 &&
-        scene_check_field_grid(in->dimension, in->lx, in->ly > 0 ? in->ly : in->field_cell,
-                               in->field_cell, e, sizeof e)) {
+    if (g->lx > 0 && g->field_cell > 0 &&
+        scene_check_field_grid(g->dimension, g->lx, g->ly > 0 ? g->ly : g->field_cell,
+                               g->field_cell, e, sizeof e)) {
         snprintf(err, errlen, "%s: /parameters %s", f->path, e);
         return -1;
     }
@@ -912,7 +915,7 @@ static int read_scalars(h5r *f, int k, size_t t, size_t count, double *out, char
 {
     if (f->sc[k].id >= 0)
         return read_stored(f, k, t, count, out, err, errlen);
-    double P = f->info.period;
+    double P = f->info.geom.period;
     if (k == H5R_CYCLE && f->sc[H5R_TIME].id >= 0 && P > 0) {
         if (read_stored(f, H5R_TIME, t, count, out, err, errlen))
             return -1;

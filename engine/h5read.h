@@ -22,6 +22,8 @@
 
 #include <stddef.h>
 
+#include "geom.h"
+
 /* Per-frame float arrays value[T][rows][cols] ("sets"). Fields come in the
  * order of engine/fields.h (FIELDS_SURFACE_HEIGHT .. FIELDS_SPACETIME_PX). */
 enum {
@@ -48,20 +50,21 @@ enum { H5R_PLATE, H5R_PHASE, H5R_CYCLE, H5R_GAMMA, H5R_PLATE_EVENTS, H5R_TIME, H
 
 typedef struct h5r_info {
     const char *path;
-    size_t frames;                         /* complete frames (>= 1) */
-    int complete;                          /* root attr status == "complete" */
-    int has;                               /* H5R_HAS_* bits */
-    int h5md_version[2];                   /* /h5md version, {0, 0} when the attribute is absent */
-    size_t n;                              /* grains per frame in position (0 when absent) */
-    size_t nslab;                          /* rows of the slab arrays (0 when absent) */
-    double edges[3];                       /* /particles/grains/box/edges, NaN when absent */
-    int dimension;                         /* /parameters/layer, else the box, else 3 */
-    int cylinder;                          /* geometry = cylinder (no geometry: a (D, D, 0) box) */
-    double lx, ly;                         /* /parameters/layer (cylinder: D), else the box edges */
-    double field_cell, slab_y, slab_width; /* /parameters/output (defaults 1, 0, 1e9) */
-    double spacetime_y, spacetime_width;   /* /parameters/output (defaults 0, 1e9) */
-    double gamma, fstar, depth, period;    /* NaN when the file does not say */
-    size_t particles;                      /* n, else particles_actual (see read_params) */
+    size_t frames;       /* complete frames (>= 1) */
+    int complete;        /* root attr status == "complete" */
+    int has;             /* H5R_HAS_* bits */
+    int h5md_version[2]; /* /h5md version, {0, 0} when the attribute is absent */
+    size_t n;            /* grains per frame in position (0 when absent) */
+    size_t nslab;        /* rows of the slab arrays (0 when absent) */
+    double edges[3];     /* /particles/grains/box/edges, NaN when absent */
+    /* The layer (engine/geom.h) from /parameters, with geom_defaults where
+     * the file does not say; dimension: /parameters/layer, else the box's
+     * attribute, else 3; cylinder: geometry = cylinder (no geometry: a
+     * (D, D, 0) box); lx, ly: /parameters/layer (cylinder: the diameter),
+     * else the box edges, lx NaN when neither says; gamma_max NaN (the file
+     * does not hold it). */
+    layer_geom geom;
+    size_t particles; /* n, else particles_actual (see read_params) */
 } h5r_info;
 
 /* Frame shape of a set: rows x cols floats (cols = 1 for rank 2); the

@@ -145,7 +145,7 @@ static void points_grid(xw *w, const char *name, int pos, int vel, size_t t, siz
  * the box divided into the stored cells (FORMAT.md, "View fields"). */
 static void field_grid(const xw *w, const h5r_shape *sh, double cell[2], double origin[2])
 {
-    const h5r_info *in = w->in;
+    const layer_geom *in = &w->in->geom;
     size_t nx = sh->rank == 3 ? sh->cols : sh->rows, ny = sh->rank == 3 ? sh->rows : 1;
     double fall_cell[2] = {in->lx / (double)nx,
                            in->dimension == 2 ? in->field_cell : in->ly / (double)ny};

@@ -20,6 +20,8 @@
 #include <cmocka.h>
 
 #include "avcheck.h"
+#include "geom.h"
+#include "h5read.h"
 #include "h5store.h"
 #include "scene.h"
 
@@ -560,6 +562,57 @@ static void test_field_digits(void **st)
     }
 }
 
+/* A store read back gives the layer_geom of the scene that wrote it
+ * (engine/geom.h), every member but gamma_max (not in the file: NaN), for a
+ * 3D box with its views' places moved, a 2D layer, a cylinder and a
+ * hardsphere cube (period 1 in both). */
+static void test_geom_roundtrip(void **st)
+{
+    (void)st;
+    static const char *const sets[][8] = {
+        {"output.views=top,side,spacetime", "output.field_cell=2", "output.slab_y=1.5",
+         "output.slab_width=2", "output.spacetime_y=1", "output.spacetime_width=3",
+         "drive.protocol=ramp 5 to 7 until 1, then 7"},
+        {"layer.dimension=2", "layer.lx=30", "output.views=side"},
+        {"layer.geometry=cylinder", "layer.diameter=9", "layer.depth=3", "drive.fstar=0.7",
+         "output.views=top"},
+        {"layer.geometry=hardsphere", "layer.particles=200", "output.views=none"},
+    };
+    for (size_t k = 0; k < sizeof sets / sizeof sets[0]; k++) {
+        char args[1024] = "", err[256];
+        int nset = 0;
+        for (; nset < 8 && sets[k][nset]; nset++)
+            snprintf(args + strlen(args), sizeof args - strlen(args), " --set '%s'", sets[k][nset]);
+        simulate("store_geom.h5", args);
+        static scene sc;
+        scene_defaults(&sc);
+        assert_int_equal(scene_load(&sc, SCENE, sets[k], nset, err, sizeof err), 0);
+        layer_geom w;
+        geom_from_scene(&sc, &w);
+        h5r *r = h5r_open("store_geom.h5", err, sizeof err);
+        if (!r)
+            fail_msg("%s", err);
+        const layer_geom *g = &h5r_get_info(r)->geom;
+        print_message("scene %zu: %d-D%s %g x %g, N %g, cell %g, T %g\n", k, g->dimension,
+                      g->cylinder ? " cylinder" : "", g->lx, g->ly, g->depth, g->field_cell,
+                      g->period);
+        assert_int_equal(g->dimension, w.dimension);
+        assert_int_equal(g->cylinder, w.cylinder);
+        const double got[] = {g->lx,     g->ly,         g->depth,       g->field_cell,
+                              g->slab_y, g->slab_width, g->spacetime_y, g->spacetime_width,
+                              g->gamma,  g->fstar,      g->period};
+        const double want[] = {w.lx,     w.ly,         w.depth,       w.field_cell,
+                               w.slab_y, w.slab_width, w.spacetime_y, w.spacetime_width,
+                               w.gamma,  w.fstar,      w.period};
+        for (size_t i = 0; i < sizeof got / sizeof got[0]; i++)
+            if (!(got[i] == want[i]))
+                fail_msg("scene %zu: member %zu reads %.17g, the scene says %.17g", k, i, got[i],
+                         want[i]);
+        assert_true(isnan(g->gamma_max));
+        h5r_close(r);
+    }
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 3) {
@@ -573,7 +626,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_unservable_view),   cmocka_unit_test(test_momentum_spacetime),
         cmocka_unit_test(test_bytes_saved),       cmocka_unit_test(test_insitu_movie),
         cmocka_unit_test(test_movie_bad_options), cmocka_unit_test(test_h5store_api),
-        cmocka_unit_test(test_field_digits),
+        cmocka_unit_test(test_field_digits),      cmocka_unit_test(test_geom_roundtrip),
     };
     return cmocka_run_group_tests(tests, setup, NULL);
 }
