@@ -97,19 +97,19 @@ static void make_info(insitu *m, const insitu_geom *g)
     in->has = SIMFILE_POSITION | SIMFILE_VELOCITY | SIMFILE_PLATE | SIMFILE_PHASE | SIMFILE_CYCLE |
               SIMFILE_GAMMA;
     in->n = g->n;
-    in->dimension = g->dimension;
-    in->cylinder = g->cylinder;
-    in->lx = g->lx;
-    in->ly = g->ly;
-    in->field_cell = g->field_cell > 0 ? g->field_cell : 1.0;
-    in->slab_y = g->slab_y;
-    in->slab_width = g->slab_width;
-    in->spacetime_y = g->spacetime_y;
-    in->spacetime_width = g->spacetime_width;
-    in->gamma = g->gamma;
-    in->fstar = g->fstar;
-    in->depth = g->depth;
-    in->period = g->period;
+    in->geom.dimension = g->dimension;
+    in->geom.cylinder = g->cylinder;
+    in->geom.lx = g->lx;
+    in->geom.ly = g->ly;
+    in->geom.field_cell = g->field_cell > 0 ? g->field_cell : 1.0;
+    in->geom.slab_y = g->slab_y;
+    in->geom.slab_width = g->slab_width;
+    in->geom.spacetime_y = g->spacetime_y;
+    in->geom.spacetime_width = g->spacetime_width;
+    in->geom.gamma = g->gamma;
+    in->geom.fstar = g->fstar;
+    in->geom.depth = g->depth;
+    in->geom.period = g->period;
     in->particles = g->n;
 }
 

@@ -294,7 +294,7 @@ static void header_text(const layout *l, overlay *o, const simfile_info *in,
                         const simfile_frame *fr)
 {
     char s[256], part[64];
-    double g = isfinite(fr->gamma) ? fr->gamma : in->gamma;
+    double g = isfinite(fr->gamma) ? fr->gamma : in->geom.gamma;
     if (isfinite(fr->cycle))
         snprintf(s, sizeof s, "t = %.2f cycles", fr->cycle);
     else /* no cycle and no period in the file: the time in sqrt(sigma/g) */
@@ -304,12 +304,12 @@ static void header_text(const layout *l, overlay *o, const simfile_info *in,
         snprintf(part, sizeof part, "   \xce\x93 = %.2f", g);
         strncat(s, part, sizeof s - strlen(s) - 1);
     }
-    if (isfinite(in->fstar)) {
-        snprintf(part, sizeof part, "   f* = %.3g", in->fstar);
+    if (isfinite(in->geom.fstar)) {
+        snprintf(part, sizeof part, "   f* = %.3g", in->geom.fstar);
         strncat(s, part, sizeof s - strlen(s) - 1);
     }
-    if (isfinite(in->depth)) {
-        snprintf(part, sizeof part, "   N = %.3g", in->depth);
+    if (isfinite(in->geom.depth)) {
+        snprintf(part, sizeof part, "   N = %.3g", in->geom.depth);
         strncat(s, part, sizeof s - strlen(s) - 1);
     }
     if (in->particles) {

@@ -42,8 +42,8 @@ static void read_grid(simfile *f)
         in->ny = sh->cols == 1 ? 1 : sh->rows;
         in->nx = sh->cols == 1 ? sh->rows : sh->cols;
         int cell = isfinite(sh->cell[0]), org = isfinite(sh->origin[0]);
-        in->cell[0] = cell ? sh->cell[0] : in->field_cell;
-        in->cell[1] = cell ? sh->cell[1] : in->field_cell;
+        in->cell[0] = cell ? sh->cell[0] : in->geom.field_cell;
+        in->cell[1] = cell ? sh->cell[1] : in->geom.field_cell;
         in->origin[0] = org ? sh->origin[0] : 0.0;
         in->origin[1] = org ? sh->origin[1] : 0.0;
         return;
@@ -64,16 +64,17 @@ static void read_strip(simfile *f)
 static void fill_geometry(simfile *f)
 {
     simfile_info *in = &f->info;
-    if (in->nx > 0 && !(in->lx > 0))
-        in->lx = in->cell[0] * (double)in->nx;
-    if (in->nx > 0 && !(in->ly > 0))
-        in->ly = in->cell[1] * (double)in->ny;
-    if (in->st_nx > 0 && !(in->lx > 0) && in->st_cell > 0)
-        in->lx = in->st_cell * (double)in->st_nx;
+    layer_geom *g = &in->geom;
+    if (in->nx > 0 && !(g->lx > 0))
+        g->lx = in->cell[0] * (double)in->nx;
+    if (in->nx > 0 && !(g->ly > 0))
+        g->ly = in->cell[1] * (double)in->ny;
+    if (in->st_nx > 0 && !(g->lx > 0) && in->st_cell > 0)
+        g->lx = in->st_cell * (double)in->st_nx;
     if (in->st_nx > 0 && !(in->st_cell > 0))
-        in->st_cell = in->lx / (double)in->st_nx;
+        in->st_cell = g->lx / (double)in->st_nx;
     if (in->st_nx > 0 && !isfinite(in->st_origin))
-        in->st_origin = in->cylinder ? -0.5 * in->lx : 0.0;
+        in->st_origin = g->cylinder ? -0.5 * g->lx : 0.0;
 }
 
 static void copy_info(simfile *f)
@@ -85,19 +86,7 @@ static void copy_info(simfile *f)
                              .has = r->has & SIMFILE_ALL_BITS,
                              .n = r->n,
                              .nslab = r->nslab,
-                             .dimension = r->geom.dimension,
-                             .cylinder = r->geom.cylinder,
-                             .lx = r->geom.lx,
-                             .ly = r->geom.ly,
-                             .field_cell = r->geom.field_cell,
-                             .slab_y = r->geom.slab_y,
-                             .slab_width = r->geom.slab_width,
-                             .spacetime_y = r->geom.spacetime_y,
-                             .spacetime_width = r->geom.spacetime_width,
-                             .gamma = r->geom.gamma,
-                             .fstar = r->geom.fstar,
-                             .depth = r->geom.depth,
-                             .period = r->geom.period,
+                             .geom = r->geom,
                              .particles = r->particles};
 }
 

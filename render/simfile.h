@@ -45,19 +45,16 @@ typedef struct simfile_info {
     int has;       /* SIMFILE_* bits */
     size_t n;      /* grains per frame in position (0 when absent) */
     size_t nslab;  /* rows of the slab arrays (0 when absent) */
-    /* geometry: from /parameters/layer, else the box, else the fields */
-    int dimension, cylinder;
-    double lx, ly;                         /* box edges; cylinder: lx = ly = D */
-    double field_cell, slab_y, slab_width; /* /parameters/output (defaults 1, 0, all) */
-    double spacetime_y, spacetime_width;   /* /parameters/output (defaults 0, all) */
+    /* The layer, its views' places and the drive (engine/geom.h): h5read's
+     * (/parameters, else the box, NaN where the file does not say), with lx
+     * and ly from the stored fields when neither says. */
+    layer_geom geom;
     /* stored field grid (nx = 0 when no grid field is stored) */
     size_t nx, ny;
     double cell[2], origin[2];
     /* stored spacetime_px strip: bins, bin width, x of the first bin's edge */
     size_t st_nx;
     double st_cell, st_origin;
-    /* drive and layer, NaN when the file does not say */
-    double gamma, fstar, depth, period;
     size_t particles; /* /parameters/layer particles, else n */
 } simfile_info;
 

@@ -114,16 +114,7 @@ double view_pixels_per_sigma(const view *v) { return v->pps; }
 static int make_binner(view *v, char *err, size_t errlen)
 {
     const simfile_info *in = &v->info;
-    layer_geom g = {.dimension = in->dimension,
-                    .cylinder = in->cylinder,
-                    .lx = in->lx,
-                    .ly = in->ly,
-                    .field_cell = in->field_cell,
-                    .slab_y = in->slab_y,
-                    .slab_width = in->slab_width,
-                    .spacetime_y = in->spacetime_y,
-                    .spacetime_width = in->spacetime_width};
-    v->fl = fields_create(&g, in->n, v->kind, err, errlen);
+    v->fl = fields_create(&in->geom, in->n, v->kind, err, errlen);
     if (!v->fl)
         return -1;
     fields_grid(v->fl, &v->nx, &v->ny, v->cell, v->origin);
@@ -148,14 +139,14 @@ static void grid_from_file(view *v)
 
 static int make_mask(view *v, char *err, size_t errlen)
 {
-    if (!v->info.cylinder || v->kind == FIELDS_VIEW_SPACETIME || v->kind == FIELDS_VIEW_SIDE)
+    if (!v->info.geom.cylinder || v->kind == FIELDS_VIEW_SPACETIME || v->kind == FIELDS_VIEW_SIDE)
         return 0;
     v->outside = malloc(v->nx * v->ny);
     if (!v->outside) {
         snprintf(err, errlen, "view: out of memory");
         return -1;
     }
-    double r = 0.5 * v->info.lx;
+    double r = 0.5 * v->info.geom.lx;
     for (size_t j = 0; j < v->ny; j++)
         for (size_t i = 0; i < v->nx; i++) {
             double x = v->origin[0] + (i + 0.5) * v->cell[0];
@@ -174,7 +165,7 @@ static int make_relief(view *v, char *err, size_t errlen)
     relief_opts ro = {.lights = v->o.lights,
                       .elevation = v->o.elevation,
                       .azimuth = v->o.azimuth,
-                      .periodic = !v->info.cylinder,
+                      .periodic = !v->info.geom.cylinder,
                       .smooth = v->o.smooth};
     v->rel = relief_create(v->nx, v->ny, v->cell[0], v->cell[1], ss, &ro, err, errlen);
     if (!v->rel)
@@ -212,7 +203,7 @@ static void set_labels(view *v)
 
 static int check_geometry(const view *v, char *err, size_t errlen)
 {
-    if (!(v->info.lx > 0) ||
+    if (!(v->info.geom.lx > 0) ||
         ((v->kind & (FIELDS_VIEW_TOP | FIELDS_VIEW_HEIGHT | FIELDS_VIEW_MOMENTUM)) && v->nx == 0)) {
         snprintf(err, errlen, "view %s: the file gives no box size or field grid",
                  view_name(v->kind));
@@ -519,7 +510,7 @@ int view_fix_range(view *v, char *err, size_t errlen)
     if (!isfinite(v->zmin))
         v->zmin = 0.0;
     if (!isfinite(v->zmax) || v->zmax < v->zmin + 2.0)
-        v->zmax = v->zmin + (isfinite(v->info.depth) ? 3.0 * v->info.depth : 10.0);
+        v->zmax = v->zmin + (isfinite(v->info.geom.depth) ? 3.0 * v->info.geom.depth : 10.0);
     return 0;
 }
 
@@ -536,9 +527,9 @@ int view_legend(const view *v, int k, const cmap **m, const char **label)
 
 static void side_window(const view *v, double *x0, double *x1)
 {
-    double ox = v->info.cylinder ? -0.5 * v->info.lx : 0.0;
+    double ox = v->info.geom.cylinder ? -0.5 * v->info.geom.lx : 0.0;
     *x0 = isfinite(v->o.x0) ? v->o.x0 : ox;
-    *x1 = isfinite(v->o.x1) ? v->o.x1 : ox + v->info.lx;
+    *x1 = isfinite(v->o.x1) ? v->o.x1 : ox + v->info.geom.lx;
 }
 
 /* Side view z range: from below the lowest plate to above the highest grain. */
@@ -677,9 +668,9 @@ typedef struct wall_clip {
 static wall_clip wall_of(const view *v, const int r[4])
 {
     wall_clip w = {0, 0, 0, 0};
-    if (!v->info.cylinder)
+    if (!v->info.geom.cylinder)
         return w;
-    double ex = v->nx * v->cell[0], ey = v->ny * v->cell[1], R = 0.5 * v->info.lx;
+    double ex = v->nx * v->cell[0], ey = v->ny * v->cell[1], R = 0.5 * v->info.geom.lx;
     w.cx = r[0] + (0.0 - v->origin[0]) / ex * r[2];
     w.cy = r[1] + r[3] - (0.0 - v->origin[1]) / ey * r[3]; /* +y up */
     w.rx = R / ex * r[2];
@@ -909,7 +900,7 @@ static int draw_side(view *v, const simfile_frame *fr, image *dst, const int r[4
         side_window(v, &gc.x0, &gc.x1);
         side_zrange(v, &gc.z0, &gc.z1);
         gc.y0 = (isfinite(v->ymin) ? v->ymin : 0.0) - 1.0;
-        gc.y1 = (isfinite(v->ymax) ? v->ymax : v->info.ly) + 1.0;
+        gc.y1 = (isfinite(v->ymax) ? v->ymax : v->info.geom.ly) + 1.0;
         if (glctx_resize(v->gl, r[2], r[3], err, errlen) ||
             spheres_draw(v->sph_gl, &gc, r[2], r[3], n, pos, vel ? v->vals : NULL, 0.5, &v->map[0],
                          SIDE_BG, PLATE_RGB, pz - 1.0, pz, err, errlen))

@@ -383,7 +383,7 @@ static double phase_dist(double a, double b)
 static int select_strobe(job *j, char *err, size_t errlen)
 {
     const simfile_info *in = simfile_get_info(j->sf);
-    if (!(in->has & SIMFILE_CYCLE) && !(in->period > 0)) {
+    if (!(in->has & SIMFILE_CYCLE) && !(in->geom.period > 0)) {
         snprintf(err, errlen, "%s: --strobe needs /observables/cycle (and phase)", in->path);
         return 2;
     }
@@ -489,7 +489,7 @@ static int select_frames(job *j, char *err, size_t errlen)
 static int default_view(const simfile *sf)
 {
     char e[8];
-    if (simfile_get_info(sf)->dimension == 2 &&
+    if (simfile_get_info(sf)->geom.dimension == 2 &&
         simfile_view_needs(sf, FIELDS_VIEW_SIDE, e, sizeof e))
         return FIELDS_VIEW_SIDE;
     for (int k = 0; k < 5; k++)
