@@ -28,9 +28,8 @@ struct insitu {
     const char *path;
     int w, h;
     int64_t frames; /* encoded so far */
-    insitu_geom geom;
-    int fixed;  /* colour ranges fixed: frames are drawn as they come */
-    held *held; /* the look-ahead's frames, drawn once the ranges are fixed */
+    int fixed;      /* colour ranges fixed: frames are drawn as they come */
+    held *held;     /* the look-ahead's frames, drawn once the ranges are fixed */
     size_t nheld, maxheld;
 };
 
@@ -43,7 +42,7 @@ void insitu_opts_default(insitu_opts *o)
 }
 
 /* Drive scales (g = 1): omega = 2 pi / T, A = Gamma g / omega^2. */
-static void drive_scales(const insitu_geom *g, double *amp, double *vel)
+static void drive_scales(const layer_geom *g, double *amp, double *vel)
 {
     double w = g->period > 0 ? 2.0 * M_PI / g->period : NAN;
     double gm = g->gamma_max > 0 ? g->gamma_max : 1.0;
@@ -52,7 +51,7 @@ static void drive_scales(const insitu_geom *g, double *amp, double *vel)
 }
 
 /* The drive's scale of colour bar s of view `kind` (view.h VIEW_RANGE_*). */
-static void drive_range(const insitu_geom *g, int kind, int s, double *lo, double *hi)
+static void drive_range(const layer_geom *g, int kind, int s, double *lo, double *hi)
 {
     double a, aw, n = g->depth > 0 ? g->depth : 1.0;
     drive_scales(g, &a, &aw);
@@ -73,12 +72,12 @@ static void drive_range(const insitu_geom *g, int kind, int s, double *lo, doubl
     }
 }
 
-void insitu_auto_range(const insitu_geom *g, int kind, double *lo, double *hi)
+void insitu_auto_range(const layer_geom *g, int kind, double *lo, double *hi)
 {
     drive_range(g, kind, 0, lo, hi);
 }
 
-void insitu_auto_zrange(const insitu_geom *g, double *z0, double *z1)
+void insitu_auto_zrange(const layer_geom *g, double *z0, double *z1)
 {
     double a, aw, n = g->depth > 0 ? g->depth : 1.0;
     drive_scales(g, &a, &aw);
@@ -87,7 +86,7 @@ void insitu_auto_zrange(const insitu_geom *g, double *z0, double *z1)
 }
 
 /* What granrender would have read from a file's /parameters. */
-static void make_info(insitu *m, const insitu_geom *g)
+static void make_info(insitu *m, const layer_geom *g, size_t n)
 {
     simfile_info *in = &m->info;
     memset(in, 0, sizeof *in);
@@ -96,24 +95,13 @@ static void make_info(insitu *m, const insitu_geom *g)
     in->complete = 0;
     in->has = SIMFILE_POSITION | SIMFILE_VELOCITY | SIMFILE_PLATE | SIMFILE_PHASE | SIMFILE_CYCLE |
               SIMFILE_GAMMA;
-    in->n = g->n;
-    in->geom.dimension = g->dimension;
-    in->geom.cylinder = g->cylinder;
-    in->geom.lx = g->lx;
-    in->geom.ly = g->ly;
+    in->n = n;
+    in->geom = *g;
     in->geom.field_cell = g->field_cell > 0 ? g->field_cell : 1.0;
-    in->geom.slab_y = g->slab_y;
-    in->geom.slab_width = g->slab_width;
-    in->geom.spacetime_y = g->spacetime_y;
-    in->geom.spacetime_width = g->spacetime_width;
-    in->geom.gamma = g->gamma;
-    in->geom.fstar = g->fstar;
-    in->geom.depth = g->depth;
-    in->geom.period = g->period;
-    in->particles = g->n;
+    in->particles = n;
 }
 
-static int make_view(insitu *m, const insitu_geom *g, const insitu_opts *o, int k, char *err,
+static int make_view(insitu *m, const layer_geom *g, const insitu_opts *o, int k, char *err,
                      size_t errlen)
 {
     int kind = o->views[k];
@@ -158,7 +146,7 @@ static int clamp_range(insitu *m, int k, int s, char *err, size_t errlen)
     int kind = view_kind(v);
     double room = view_traits_of(kind)->headroom;
     double lo = c->lo, hi = c->hi, dlo, dhi;
-    drive_range(&m->geom, kind, s, &dlo, &dhi);
+    drive_range(&m->info.geom, kind, s, &dlo, &dhi);
     double nlo = lo, nhi, want;
     if (lo == 0.0 || lo == -hi) { /* magnitude, or symmetric */
         want = room * hi;
@@ -232,7 +220,7 @@ static int hold(insitu *m, const simfile_frame *fr, char *err, size_t errlen)
     return 0;
 }
 
-insitu *insitu_create(const insitu_geom *g, const insitu_opts *o, char *err, size_t errlen)
+insitu *insitu_create(const layer_geom *g, size_t n, const insitu_opts *o, char *err, size_t errlen)
 {
     if (!o->path || o->nview < 1 || o->nview > INSITU_MAX_VIEWS ||
         (o->nrange > 1 && o->nrange != o->nview)) {
@@ -249,16 +237,15 @@ insitu *insitu_create(const insitu_geom *g, const insitu_opts *o, char *err, siz
         return NULL;
     }
     m->path = o->path; /* the caller's, kept for the run */
-    make_info(m, g);
+    make_info(m, g, n);
     m->nview = o->nview;
     for (int k = 0; k < o->nview; k++)
         if (make_view(m, g, o, k, err, errlen)) {
             insitu_destroy(m);
             return NULL;
         }
-    m->geom = *g;
     m->fixed = o->nrange > 0;
-    size_t per = (g->n ? g->n : 1) * 6 * sizeof(float);
+    size_t per = (n ? n : 1) * 6 * sizeof(float);
     m->maxheld = LOOKAHEAD_BYTES / per;
     m->maxheld = m->maxheld < 1 ? 1 : m->maxheld > LOOKAHEAD_FRAMES ? LOOKAHEAD_FRAMES : m->maxheld;
     m->held = m->fixed ? NULL : calloc(m->maxheld, sizeof *m->held);

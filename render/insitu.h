@@ -3,7 +3,8 @@
  * The same views, layout and encoder as granrender, fed from the frames the
  * engine hands to its callback instead of from sim.h5: no particle store,
  * no file but the movie. The geometry that a file would give in /parameters
- * comes from the caller (insitu_geom), and each frame is a simfile_frame
+ * comes from the caller (a layer_geom, engine/geom.h: geom_from_scene; its
+ * gamma_max sets the drive scales below), and each frame is a simfile_frame
  * whose pos / vel point at the engine's arrays (the views bin them with
  * engine/fields.c exactly as the store would).
  *
@@ -16,9 +17,10 @@
  * insitu_auto_range()'s drive scale and all of it; then those frames are
  * drawn and the rest as they come.
  *
- *     insitu_geom g = {...};  insitu_opts o;  insitu_opts_default(&o);
+ *     layer_geom g;  geom_from_scene(sc, &g);
+ *     insitu_opts o;  insitu_opts_default(&o);
  *     o.path = "movie.mp4"; o.views[0] = FIELDS_VIEW_TOP; o.nview = 1; o.frames = T;
- *     insitu *m = insitu_create(&g, &o, err, sizeof err);
+ *     insitu *m = insitu_create(&g, n, &o, err, sizeof err);   // n grains a frame
  *     for each frame: insitu_frame(m, &fr, err, sizeof err);
  *     insitu_close(m, err, sizeof err);       // trailer; then
  *     insitu_destroy(m);
@@ -33,21 +35,6 @@
 #include "view.h"
 
 #define INSITU_MAX_VIEWS 4
-
-/* What the run is (what granrender reads from /parameters). */
-typedef struct insitu_geom {
-    int dimension;                       /* 2 or 3 */
-    int cylinder;                        /* 1: cylinder of diameter lx = ly centred on x = y = 0 */
-    double lx, ly;                       /* box edges (sigma); cylinder: lx = ly = D */
-    double field_cell;                   /* [output] field_cell */
-    double slab_y, slab_width;           /* [output] side-view slab */
-    double spacetime_y, spacetime_width; /* [output] strip of the space-time plot */
-    size_t n;                            /* grains */
-    double depth;                        /* N = H / sigma */
-    double fstar, gamma;                 /* for the header (the frame's Gamma wins when finite) */
-    double period;                       /* T = 1/f */
-    double gamma_max;                    /* largest Gamma of the protocol: sets the drive scales */
-} insitu_geom;
 
 typedef struct insitu_opts {
     const char *path;            /* the .mp4 (kept, not copied: valid until insitu_destroy) */
@@ -79,15 +66,18 @@ void insitu_opts_default(insitu_opts *o);
  * (measured on assets/scenes/default.ini, Gamma = 7.2, f* = 0.9, N = 6: the
  * scan's 0.5%-99.5% ranges were 1.29, 9.6 (N + 3A = 10.1), |p_x| 3.2
  * (A omega = 3.1), 2.3 / 3.5, 1.45.) */
-void insitu_auto_range(const insitu_geom *g, int view, double *lo, double *hi);
+void insitu_auto_range(const layer_geom *g, int view, double *lo, double *hi);
 /* Side view z range: the lowest plate, -A - 1.5, to 3 N + A. */
-void insitu_auto_zrange(const insitu_geom *g, double *z0, double *z1);
+void insitu_auto_zrange(const layer_geom *g, double *z0, double *z1);
 
 typedef struct insitu insitu;
 
-/* Opens the movie and builds the views (GL only for the side view).
- * Returns NULL with a message naming the file or the view at fault. */
-insitu *insitu_create(const insitu_geom *g, const insitu_opts *o, char *err, size_t errlen);
+/* Opens the movie of a run of n grains a frame and builds the views (GL
+ * only for the side view). The header line shows the frame's Gamma, g->gamma
+ * when the frame has none. Returns NULL with a message naming the file or
+ * the view at fault. */
+insitu *insitu_create(const layer_geom *g, size_t n, const insitu_opts *o, char *err,
+                      size_t errlen);
 
 /* Draw and encode one frame (during the look-ahead: scan and hold it, to be
  * drawn when the ranges are fixed). fr->index is the movie frame number (0..);

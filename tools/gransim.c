@@ -613,23 +613,8 @@ static int open_movie(runstate *rs, const opts *o, const scene *sc, size_t n, ch
         snprintf(err, errlen, "--movie: a hardsphere scene has no plate and no layer to view");
         return 2;
     }
-    layer_geom lg;
-    geom_from_scene(sc, &lg);
-    insitu_geom g = {.dimension = sc->dimension,
-                     .cylinder = lg.cylinder,
-                     .lx = lg.lx,
-                     .ly = lg.ly,
-                     .field_cell = sc->field_cell,
-                     .slab_y = sc->slab_y,
-                     .slab_width = sc->slab_width,
-                     .spacetime_y = sc->spacetime_y,
-                     .spacetime_width = sc->spacetime_width,
-                     .n = n,
-                     .depth = sc->depth,
-                     .fstar = sc->fstar,
-                     .gamma = sc->gamma,
-                     .period = scene_period(sc),
-                     .gamma_max = scene_gamma_max(sc)};
+    layer_geom g;
+    geom_from_scene(sc, &g);
     insitu_opts io;
     insitu_opts_default(&io);
     io.path = o->movie;
@@ -655,7 +640,7 @@ static int open_movie(runstate *rs, const opts *o, const scene *sc, size_t n, ch
     /* frames the engine will emit (sim_run: t = phase T + k T / fpc up to the end) */
     io.frames = (size_t)floor((sc->cycles - sc->phase) * sc->frames_per_cycle + 1e-9) + 1;
     av_log_set_level(AV_LOG_ERROR); /* keep x264's banner out of the terminal */
-    rs->movie = insitu_create(&g, &io, err, errlen);
+    rs->movie = insitu_create(&g, n, &io, err, errlen);
     /* a --size too small for the panels, an existing movie: bad input */
     if (!rs->movie && (strstr(err, "too small") || strstr(err, "exists")))
         return 2;

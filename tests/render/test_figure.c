@@ -430,20 +430,19 @@ static void test_insitu_lookahead(void **st)
     enum { N = 400 };
     static float pos[N * 3], vel[N * 3];
     double T = sqrt(6.0) / 0.6; /* f* = f sqrt(H/g), H = 6 */
-    insitu_geom g = {.dimension = 2,
-                     .lx = 100,
-                     .ly = 1,
-                     .field_cell = 1,
-                     .slab_y = 0,
-                     .slab_width = 1,
-                     .spacetime_y = 0,
-                     .spacetime_width = 1,
-                     .n = N,
-                     .depth = 6,
-                     .fstar = 0.6,
-                     .gamma = 7,
-                     .period = T,
-                     .gamma_max = 7};
+    layer_geom g = {.dimension = 2,
+                    .lx = 100,
+                    .ly = 1,
+                    .field_cell = 1,
+                    .slab_y = 0,
+                    .slab_width = 1,
+                    .spacetime_y = 0,
+                    .spacetime_width = 1,
+                    .depth = 6,
+                    .fstar = 0.6,
+                    .gamma = 7,
+                    .period = T,
+                    .gamma_max = 7};
     for (int pass = 0; pass < 2; pass++) {
         insitu_opts o;
         insitu_opts_default(&o);
@@ -458,7 +457,7 @@ static void test_insitu_lookahead(void **st)
             o.lo[0] = -2;
             o.hi[0] = 2;
         }
-        insitu *m = insitu_create(&g, &o, err, sizeof err);
+        insitu *m = insitu_create(&g, N, &o, err, sizeof err);
         if (!m)
             fail_msg("%s", err);
         for (int k = 0; k < 33; k++) {
