@@ -11,17 +11,17 @@ int cols_use_2d(const sfile_info *in, int grid_opt)
 {
     if (grid_opt)
         return grid_opt == 2;
-    return !(in->dimension == 2 || (!in->cylinder && in->ly <= 10));
+    return !(in->geom.dimension == 2 || (!in->geom.cylinder && in->geom.ly <= 10));
 }
 
 void cols_grid_make(const sfile_info *in, int two_d, double cell, cols_grid *g)
 {
-    g->lx = in->lx;
-    g->ly = in->dimension == 2 ? 1 : in->ly;
-    g->periodic = !in->cylinder;
+    g->lx = in->geom.lx;
+    g->ly = in->geom.dimension == 2 ? 1 : in->geom.ly;
+    g->periodic = !in->geom.cylinder;
     /* Cylinder coordinates run from -D/2 (FORMAT.md). */
-    g->x0 = in->cylinder ? -0.5 * in->lx : 0;
-    g->y0 = in->cylinder ? -0.5 * in->ly : 0;
+    g->x0 = in->geom.cylinder ? -0.5 * in->geom.lx : 0;
+    g->y0 = in->geom.cylinder ? -0.5 * in->geom.ly : 0;
     g->nx = (int)fmax(2, floor(g->lx / cell + 0.5));
     g->dx = g->lx / g->nx;
     g->ny = two_d ? (int)fmax(2, floor(g->ly / cell + 0.5)) : 1;
@@ -79,7 +79,7 @@ int cols_source_init(cols_source *s, sfile *f, int two_d, double cell, char *err
         s->g.dy = two_d ? fcell[1] : s->g.ly;
         s->g.x0 = forg[0];
         s->g.y0 = forg[1];
-        s->g.periodic = !s->in->cylinder;
+        s->g.periodic = !s->in->geom.cylinder;
         s->buf = malloc((size_t)s->fnx * s->fny * sizeof(float));
     } else {
         snprintf(err, errlen,

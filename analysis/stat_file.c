@@ -15,7 +15,7 @@ struct sfile {
 };
 
 /* What granstat needs beyond h5read's checks: the drive period, the depth
- * and the box (lx, ly are the box edges: dimension 2 stores ly = 0). */
+ * and the box (geom.lx, geom.ly become the box edges: stat_file.h). */
 static int check_params(sfile *f, char *err, size_t errlen)
 {
     const h5r_info *r = h5r_get_info(f->r);
@@ -31,17 +31,10 @@ static int check_params(sfile *f, char *err, size_t errlen)
         errmsg(err, errlen, "%s: /particles/grains/box/edges missing", r->path);
         return -1;
     }
-    *in = (sfile_info){.dimension = r->geom.dimension,
-                       .cylinder = r->geom.cylinder,
-                       .lx = r->edges[0],
-                       .ly = r->edges[1],
-                       .depth = r->geom.depth,
-                       .fstar = r->geom.fstar,
-                       .gamma = r->geom.gamma,
-                       .period = r->geom.period,
-                       .field_cell = r->geom.field_cell,
-                       .nframes = (int64_t)r->frames};
-    if (!(in->lx > 0) || !(in->period > 0) || !(in->depth > 0)) {
+    *in = (sfile_info){.geom = r->geom, .nframes = (int64_t)r->frames};
+    in->geom.lx = r->edges[0];
+    in->geom.ly = r->edges[1];
+    if (!(in->geom.lx > 0) || !(in->geom.period > 0) || !(in->geom.depth > 0)) {
         errmsg(err, errlen, "%s: box edges, period or depth not positive", r->path);
         return -1;
     }
@@ -89,7 +82,7 @@ static int load_observables(sfile *f, char *err, size_t errlen)
         if (!(has & H5R_HAS_SCALAR(H5R_PHASE)))
             f->phase[i] = f->cycle[i] - floor(f->cycle[i]);
         if (!(has & H5R_HAS_SCALAR(H5R_GAMMA)))
-            f->gamma[i] = f->info.gamma;
+            f->gamma[i] = f->info.geom.gamma;
     }
     /* The event counters are not frame data: a short series is no series. */
     char ignored[256];
@@ -181,8 +174,8 @@ int sfile_field_shape(const sfile *f, const char *name, int *nx, int *ny, double
     /* without the group's attributes: the grid spans the box from 0 */
     int c = isfinite(sh->cell[0]), o = isfinite(sh->origin[0]);
     if (cell) {
-        cell[0] = c ? sh->cell[0] : f->info.lx / (double)sh->cols;
-        cell[1] = c ? sh->cell[1] : f->info.ly / (double)sh->rows;
+        cell[0] = c ? sh->cell[0] : f->info.geom.lx / (double)sh->cols;
+        cell[1] = c ? sh->cell[1] : f->info.geom.ly / (double)sh->rows;
     }
     if (origin) {
         origin[0] = o ? sh->origin[0] : 0.0;

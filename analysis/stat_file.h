@@ -8,6 +8,7 @@
  * of its per-frame datasets. Opening, validation and frame reads are
  * engine/h5read's (the reader granrender uses too); this layer adds what
  * granstat needs (period, depth, box, plate position) and its defaults.
+ * The layer is h5read's layer_geom (engine/geom.h), measured in the box.
  *
  *   sfile *f;
  *   if (sfile_open("sim.h5", &f, err, sizeof err)) ...
@@ -24,18 +25,19 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "geom.h"
+
 typedef struct sfile sfile;
 
 typedef struct sfile_info {
-    int dimension;       /* 2 or 3 (/parameters/layer dimension) */
-    int cylinder;        /* geometry = cylinder */
-    double lx, ly;       /* box edges (cylinder: D, D) */
-    double depth;        /* N */
-    double fstar, gamma; /* /parameters/drive (gamma: the scene's constant value) */
-    double period;       /* T */
-    double field_cell;   /* /parameters/output field_cell */
-    int64_t nframes;     /* complete frames */
-    int64_t n;           /* grains (0 when no particle data) */
+    /* The layer and the drive (engine/geom.h) as h5read reads them, but for
+     * lx, ly: the stored box's x and y edges, the box granstat measures in
+     * (a layer's lx and ly, or D; for dimension 2 the plane's y edge, not
+     * the scene's ly; a hardsphere store's cube). Opening checks that
+     * period, depth and lx are > 0. */
+    layer_geom geom;
+    int64_t nframes; /* complete frames */
+    int64_t n;       /* grains (0 when no particle data) */
     int has_positions, has_velocities;
 } sfile_info;
 

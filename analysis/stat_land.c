@@ -30,7 +30,7 @@ static int land_pass(sfile *f, double width, double contact, land_win *a, char *
         snprintf(err, errlen, "out of memory");
         return -1;
     }
-    double mono = (in->dimension == 2 ? 1.0 : in->ly) * width;
+    double mono = (in->geom.dimension == 2 ? 1.0 : in->geom.ly) * width;
     for (int64_t fr = 0; fr < T; fr++) {
         if (sfile_read_positions(f, fr, buf, err, errlen) ||
             (vel && sfile_read_velocities(f, fr, vel, err, errlen))) {
@@ -47,8 +47,8 @@ static int land_pass(sfile *f, double width, double contact, land_win *a, char *
                 continue;
             for (int w = 0; w < a->nw; w++) {
                 double d = x - a->xs[w];
-                if (!in->cylinder)
-                    d -= in->lx * floor(d / in->lx + 0.5); /* periodic distance */
+                if (!in->geom.cylinder)
+                    d -= in->geom.lx * floor(d / in->geom.lx + 0.5); /* periodic distance */
                 if (fabs(d) > 0.5 * width)
                     continue;
                 sz[w] += z;
@@ -105,7 +105,7 @@ static int64_t land_bounds(sfile *f, double to, double from, int64_t *bound, int
 static void land_impulses(sfile *f, const land_win *a, land_result *r)
 {
     const double *t = sfile_time(f);
-    double P = sfile_get_info(f)->period;
+    double P = sfile_get_info(f)->geom.period;
     for (int64_t c = 0; c < r->nc; c++)
         for (int w = 0; w < a->nw; w++) {
             int64_t f0 = r->bound[c], f1 = r->bound[c + 1];
@@ -199,8 +199,8 @@ int64_t land_com_series(sfile *f, const double *xs, int nw, double width, double
             cnt[nw] += 1;
             for (int w = 0; w < nw; w++) {
                 double d = x - xs[w];
-                if (!in->cylinder)
-                    d -= in->lx * floor(d / in->lx + 0.5); /* periodic distance */
+                if (!in->geom.cylinder)
+                    d -= in->geom.lx * floor(d / in->geom.lx + 0.5); /* periodic distance */
                 if (fabs(d) <= 0.5 * width) {
                     sum[w] += zz;
                     cnt[w] += 1;

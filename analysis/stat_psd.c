@@ -64,7 +64,7 @@ static int surfaces_add(sfile *f, const int64_t *frames, int64_t m, int nx, int 
         if (in->has_positions) {
             if (sfile_read_positions(f, fr, buf, err, errlen))
                 goto done;
-            if (spec_surfaces(buf, (long)in->n, in->lx, nx, sfile_plate(f)[fr], top, bot) < 0)
+            if (spec_surfaces(buf, (long)in->n, in->geom.lx, nx, sfile_plate(f)[fr], top, bot) < 0)
                 continue;
             spec_acc_add(st, top);
             spec_acc_add(sb, bot);
@@ -122,7 +122,7 @@ int psd_surfaces(sfile *f, double at_phase, double from, double to, double cell,
         return 2;
     }
     double dx = cell > 0 ? cell : 1.0;
-    r->nx = in->has_positions ? (int)fmax(4, floor(in->lx / dx + 0.5)) : fnx;
+    r->nx = in->has_positions ? (int)fmax(4, floor(in->geom.lx / dx + 0.5)) : fnx;
     int64_t *frames = malloc(in->nframes * sizeof *frames);
     int64_t *cycles = malloc(in->nframes * sizeof *cycles);
     spec_acc *st = NULL, *sb = NULL;
@@ -138,8 +138,8 @@ int psd_surfaces(sfile *f, double at_phase, double from, double to, double cell,
         goto done;
     }
     r->last_frame = frames[m - 1];
-    if (spec_acc_create(r->nx, 1, in->lx, 1, &st, err, errlen) ||
-        spec_acc_create(r->nx, 1, in->lx, 1, &sb, err, errlen) ||
+    if (spec_acc_create(r->nx, 1, in->geom.lx, 1, &st, err, errlen) ||
+        spec_acc_create(r->nx, 1, in->geom.lx, 1, &sb, err, errlen) ||
         surfaces_add(f, frames, m, r->nx, fnx, fny, st, sb, err, errlen))
         goto done;
     rc = surfaces_result(f, st, sb, r, err, errlen);

@@ -150,7 +150,8 @@ int strobe_run_init(strobe_run *r, sfile *f, const strobe_req *rq, strobe_streng
         snprintf(err, errlen, "out of memory");
         return 1;
     }
-    r->smooth = isnan(rq->smooth) ? phys_wavelength_law(in->fstar, in->depth) : rq->smooth;
+    r->smooth =
+        isnan(rq->smooth) ? phys_wavelength_law(in->geom.fstar, in->geom.depth) : rq->smooth;
     if (!isnan(rq->at_phase)) {
         r->phase = rq->at_phase;
         if (load_strobe(r, f, rq->from, r->phase, err, errlen))

@@ -89,13 +89,14 @@ static int resolve_landing(sfile *f, gsa_opts *o)
 static void psd_summary(sfile *f, const gsa_opts *o, const psd_result *r)
 {
     const sfile_info *in = sfile_get_info(f);
-    double lam = 2 * M_PI / r->k0, law = phys_wavelength_law(in->fstar, in->depth);
+    double lam = 2 * M_PI / r->k0, law = phys_wavelength_law(in->geom.fstar, in->geom.depth);
     summary("file: %s", sfile_path(f));
     summary("frames averaged: %d%s", r->frames, isnan(o->at_phase) ? " (all phases)" : "");
-    summary("Lx: %g  bins: %d  dk: %.6g", in->lx, r->nx, r->k[1]);
-    summary("k0 (top peak): %.5f  lambda: %.4f sigma  lambda/H: %.4f", r->k0, lam, lam / in->depth);
-    summary("law lambda/H = 1 + 1.1 f*^-1.32 at f* = %g: %.4f  (measured/law %.3f)", in->fstar,
-            law / in->depth, lam / law);
+    summary("Lx: %g  bins: %d  dk: %.6g", in->geom.lx, r->nx, r->k[1]);
+    summary("k0 (top peak): %.5f  lambda: %.4f sigma  lambda/H: %.4f", r->k0, lam,
+            lam / in->geom.depth);
+    summary("law lambda/H = 1 + 1.1 f*^-1.32 at f* = %g: %.4f  (measured/law %.3f)", in->geom.fstar,
+            law / in->geom.depth, lam / law);
     if (r->iu > 0 && r->pu > 0 && r->pb0 > 0)
         summary("undulation peak (bottom, k < k0/3): k = %.5f (lambda %.1f sigma), "
                 "P = %.4g, P/P_bottom(k0) = %.3g",
@@ -132,8 +133,8 @@ static int cmd_psd(sfile *f, const gsa_opts *o_in, int wavelength_only)
     if (!rc && o->plot) {
         char title[256];
         snprintf(title, sizeof title, "PSD of the %s, Gamma %.3g f* %.3g N %g, lambda %.2f",
-                 r.have_bot ? "top and bottom" : "top", sfile_gamma(f)[r.last_frame], in->fstar,
-                 in->depth, 2 * M_PI / r.k0);
+                 r.have_bot ? "top and bottom" : "top", sfile_gamma(f)[r.last_frame],
+                 in->geom.fstar, in->geom.depth, 2 * M_PI / r.k0);
         if (gsfig_spectra(o->plot, r.k, r.top, r.have_bot ? r.bot : NULL, r.len, r.k0,
                           r.iu > 0 ? r.ku : 0, title, err, sizeof err))
             rc = gsa_failure(err);
@@ -162,6 +163,7 @@ static double band_centroid(const psd_result *r)
 static int wavelength_windows(sfile *f, const gsa_opts *o)
 {
     const sfile_info *in = sfile_get_info(f);
+    const layer_geom *g = &in->geom;
     const double *cy = sfile_cycle(f);
     double cmin = INFINITY, cmax = -INFINITY;
     for (int64_t i = 0; i < in->nframes; i++) {
@@ -170,7 +172,7 @@ static int wavelength_windows(sfile *f, const gsa_opts *o)
     }
     /* The last frame stands for the time up to the next one. */
     double dc = in->nframes > 1 ? (cmax - cmin) / (double)(in->nframes - 1) : 0;
-    double end = fmin(o->to, cmax + dc + 1e-9), law = phys_wavelength_law(in->fstar, in->depth);
+    double end = fmin(o->to, cmax + dc + 1e-9), law = phys_wavelength_law(g->fstar, g->depth);
     int nwin = (int)floor((end - o->from) / o->every + 1e-9);
     if (nwin < 1)
         return gsa_bad("%s: --every %g: no whole window between cycle %g and %g", sfile_path(f),
@@ -199,11 +201,11 @@ static int wavelength_windows(sfile *f, const gsa_opts *o)
         }
         double lam = 2 * M_PI / r.k0, lamc = 2 * M_PI / band_centroid(&r);
         fprintf(csv, "%g,%g,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", c0, c1, r.frames, r.k0, lam,
-                lam / in->depth, lamc / in->depth, law / in->depth, lam / law);
+                lam / g->depth, lamc / g->depth, law / g->depth, lam / law);
         xc[w] = 0.5 * (c0 + c1);
-        xc[nwin + w] = lam / in->depth;
-        lo = fmin(lo, lam / in->depth);
-        hi = fmax(hi, lam / in->depth);
+        xc[nwin + w] = lam / g->depth;
+        lo = fmin(lo, lam / g->depth);
+        hi = fmax(hi, lam / g->depth);
         psd_result_free(&r);
     }
     int rc2 = finish_csv(csv, cl, o->out);
@@ -213,7 +215,7 @@ static int wavelength_windows(sfile *f, const gsa_opts *o)
         summary("windows: %d of %g cycles from cycle %g", nwin, o->every, o->from);
         summary("lambda/H first window: %.4f  last window: %.4f", xc[nwin], xc[2 * nwin - 1]);
         summary("lambda/H range over windows: %.4f .. %.4f", lo, hi);
-        summary("law lambda/H = 1 + 1.1 f*^-1.32 at f* = %g: %.4f", in->fstar, law / in->depth);
+        summary("law lambda/H = 1 + 1.1 f*^-1.32 at f* = %g: %.4f", g->fstar, law / g->depth);
     }
     if (!rc && o->plot) {
         /* y: the measured lambda/H per window, then the law's, columns of nwin. */
@@ -225,11 +227,11 @@ static int wavelength_windows(sfile *f, const gsa_opts *o)
         }
         for (int w = 0; w < nwin; w++) {
             y[w] = xc[nwin + w];
-            y[nwin + w] = law / in->depth;
+            y[nwin + w] = law / g->depth;
         }
         const char *labels[2] = {"measured (peak)", "law 1 + 1.1 f*^-1.32"};
-        snprintf(title, sizeof title, "lambda(t), f* %.3g, N %g, windows of %g cycles", in->fstar,
-                 in->depth, o->every);
+        snprintf(title, sizeof title, "lambda(t), f* %.3g, N %g, windows of %g cycles", g->fstar,
+                 g->depth, o->every);
         if (gsfig_table(o->plot, title, "drive cycle (window centre)", "lambda / H", xc, y,
                         (size_t)nwin, (size_t)nwin, 2, labels, err, sizeof err))
             rc = gsa_failure(err);
@@ -259,14 +261,14 @@ static int cmd_wavelength(sfile *f, const gsa_opts *o_in)
     rc = psd_columns(f, o->at_phase, o->from, o->to, o->cell, &r, err, sizeof err);
     if (rc)
         return rc == 2 ? gsa_bad("%s", err) : gsa_failure(err);
-    double lam = 2 * M_PI / r.k0, law = phys_wavelength_law(in->fstar, in->depth);
+    double lam = 2 * M_PI / r.k0, law = phys_wavelength_law(in->geom.fstar, in->geom.depth);
     summary("file: %s", sfile_path(f));
     summary("grid: %d x %d cells of %.3g x %.3g (%s), frames averaged: %d", r.g.nx, r.g.ny, r.g.dx,
             r.g.dy, r.from_field ? "mean_height field" : "binned positions", r.frames);
     summary("k0 (radial peak): %.5f  lambda: %.4f sigma  lambda/H: %.4f", r.k0, lam,
-            lam / in->depth);
-    summary("law lambda/H = 1 + 1.1 f*^-1.32 at f* = %g: %.4f  (measured/law %.3f)", in->fstar,
-            law / in->depth, lam / law);
+            lam / in->geom.depth);
+    summary("law lambda/H = 1 + 1.1 f*^-1.32 at f* = %g: %.4f  (measured/law %.3f)", in->geom.fstar,
+            law / in->geom.depth, lam / law);
     int cl;
     FILE *csv = open_csv(o, &cl);
     if (!csv) {
@@ -280,7 +282,7 @@ static int cmd_wavelength(sfile *f, const gsa_opts *o_in)
     if (!rc && o->plot) {
         char title[256];
         snprintf(title, sizeof title, "radial PSD of <z>(x,y), f* %.3g N %g, lambda %.2f",
-                 in->fstar, in->depth, lam);
+                 in->geom.fstar, in->geom.depth, lam);
         if (gsfig_spectra(o->plot, r.k, r.top, NULL, r.len, r.k0, 0, title, err, sizeof err))
             rc = gsa_failure(err);
     }
@@ -303,10 +305,10 @@ static int cmd_com(sfile *f, const gsa_opts *o)
         memcpy(xs, o->xs, nw * sizeof *xs);
     else {
         /* Default: a quarter and three quarters across (cylinders start at -D/2). */
-        double x0 = in->cylinder ? -0.5 * in->lx : 0;
+        double x0 = in->geom.cylinder ? -0.5 * in->geom.lx : 0;
         nw = 2;
-        xs[0] = x0 + 0.25 * in->lx;
-        xs[1] = x0 + 0.75 * in->lx;
+        xs[0] = x0 + 0.25 * in->geom.lx;
+        xs[1] = x0 + 0.75 * in->geom.lx;
     }
     int64_t T = in->nframes;
     double *t = malloc(T * sizeof *t), *zp = malloc(T * sizeof *zp);
@@ -343,7 +345,7 @@ static int cmd_com(sfile *f, const gsa_opts *o)
     if (!rc && o->plot) {
         char title[200];
         snprintf(title, sizeof title, "centre of mass, Gamma %.3g f* %.3g N %g",
-                 sfile_gamma(f)[T - 1], in->fstar, in->depth);
+                 sfile_gamma(f)[T - 1], in->geom.fstar, in->geom.depth);
         if (gsfig_com(o->plot, title, t, zp, z, m, nw, xs, err, sizeof err))
             rc = gsa_failure(err);
     }
@@ -432,9 +434,9 @@ static int cmd_landings(sfile *f, const gsa_opts *o)
         memcpy(xs, o->xs, nw * sizeof *xs);
     } else {
         nw = 8; /* default: 8 windows evenly over the box */
-        double x0 = in->cylinder ? -0.5 * in->lx : 0;
+        double x0 = in->geom.cylinder ? -0.5 * in->geom.lx : 0;
         for (int w = 0; w < nw; w++)
-            xs[w] = x0 + (w + 0.5) * in->lx / nw;
+            xs[w] = x0 + (w + 0.5) * in->geom.lx / nw;
     }
     land_result a;
     int rc = land_measure(f, xs, nw, o->width, o->contact, o->from, &a, err, sizeof err);
@@ -450,7 +452,7 @@ static int cmd_landings(sfile *f, const gsa_opts *o)
     landings_rows(csv, &a);
     rc = finish_csv(csv, cl, o->out);
     summary("file: %s  cycles %lld..%lld  Gamma %.3g f* %.3g N %g  (%s)", sfile_path(f),
-            (long long)a.cnum[0], (long long)a.cnum[nc - 1], g0, in->fstar, in->depth,
+            (long long)a.cnum[0], (long long)a.cnum[nc - 1], g0, in->geom.fstar, in->geom.depth,
             in->has_velocities ? "v from velocities" : "v from positions");
     summary("cycle c runs from take-off phase %.4f of c to that of c + 1; window width %g",
             a.takeoff, o->width);
@@ -642,7 +644,7 @@ static int cmd_phase(sfile *f, const gsa_opts *o, int bubbles)
     phase_census cen;
     phase_tracker_census(tr, &cen);
     summary("file: %s  Gamma %.3g f* %.3g N %g", sfile_path(f), sfile_gamma(f)[in->nframes - 1],
-            in->fstar, in->depth);
+            in->geom.fstar, in->geom.depth);
     summary("local phase: sign of (-1)^c [h_c - (h_{c-1} + h_{c+1})/2], h = column centre-of-"
             "mass height - z_p at plate phase %.4f, smoothed over %.3g sigma",
             r.phase, r.smooth);
@@ -759,7 +761,7 @@ static void period3_summary(sfile *f, const strobe_run *r, const p3_rows *rows)
     const sfile_info *in = sfile_get_info(f);
     const cols_grid *g = &r->s.g;
     summary("file: %s  Gamma %.3g f* %.3g N %g", sfile_path(f), sfile_gamma(f)[in->nframes - 1],
-            in->fstar, in->depth);
+            in->geom.fstar, in->geom.depth);
     summary("period-3 share: (|H_2|^2 + |H_4|^2) / sum_k |H_k|^2 of the 6-cycle DFT of the "
             "local height at plate phase %.4f, smoothed over %.3g sigma; a cell is f/3 (or f/6) "
             "at >= 1/2; class = cycle mod 3 it is lowest on",
