@@ -16,6 +16,12 @@
 
 typedef struct h5s h5s;
 
+/* The file's box and clock, not the layer: /particles/grains/box (its z
+ * edge the height of the engine's cell grid, a hardsphere scene's cube) and
+ * /parameters/drive frequency and period (1 for a hardsphere scene). The
+ * layer and its views are engine/geom.h's layer_geom, which /parameters
+ * holds as the scene's keys; gransim makes this box from it
+ * (store_geometry). */
 typedef struct h5s_geom {
     size_t n;                /* grains */
     double edges[3];         /* box edges, finite (docs/FORMAT.md: z is the cell grid's height) */
