@@ -1,6 +1,8 @@
 /* stat_phase: local phase, kinks, bubbles and their tracking (see stat_phase.h). */
 #include "stat_phase.h"
 
+#include "grow.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -186,22 +188,18 @@ static int label_components(phase_tracker *t, const double *s, comp **out)
     int nx = t->nx, ny = t->ny;
     size_t n = (size_t)nx * ny;
     memset(t->label, 0, n * sizeof(int));
-    int ncomp = 0, cap = 16;
-    comp *cs = malloc((size_t)cap * sizeof *cs);
-    if (!cs)
+    int ncomp = 0;
+    size_t cap = 0;
+    comp *cs = NULL;
+    if (grow_append((void **)&cs, &cap, 0, 16, sizeof *cs))
         return -1;
     for (size_t c0 = 0; c0 < n; c0++) {
         int sg = sgn(s[c0]);
         if (!sg || t->label[c0])
             continue;
-        if (ncomp == cap) {
-            cap *= 2;
-            comp *nc = realloc(cs, (size_t)cap * sizeof *cs);
-            if (!nc) {
-                free(cs);
-                return -1;
-            }
-            cs = nc;
+        if (grow_append((void **)&cs, &cap, (size_t)ncomp, 16, sizeof *cs)) {
+            free(cs);
+            return -1;
         }
         comp *k = &cs[ncomp++];
         memset(k, 0, sizeof *k);
@@ -256,14 +254,8 @@ static double axis_mean(const phase_tracker *t, double c, double s, double sum, 
 
 static int push_record(phase_tracker *t, int64_t cycle, int at_start, int split)
 {
-    if (t->nrec == t->caprec) {
-        size_t nc = t->caprec ? 2 * t->caprec : 64;
-        record *r = realloc(t->rec, nc * sizeof *r);
-        if (!r)
-            return -1;
-        t->rec = r;
-        t->caprec = nc;
-    }
+    if (grow_append((void **)&t->rec, &t->caprec, t->nrec, 64, sizeof *t->rec))
+        return -1;
     record *r = &t->rec[t->nrec];
     r->id = (int)t->nrec + 1;
     r->first = r->last = cycle;
@@ -275,14 +267,8 @@ static int push_record(phase_tracker *t, int64_t cycle, int at_start, int split)
 
 static int push_row(phase_tracker *t, phase_row row)
 {
-    if (t->nrows == t->caprows) {
-        size_t nc = t->caprows ? 2 * t->caprows : 256;
-        phase_row *r = realloc(t->rows, nc * sizeof *r);
-        if (!r)
-            return -1;
-        t->rows = r;
-        t->caprows = nc;
-    }
+    if (grow_append((void **)&t->rows, &t->caprows, t->nrows, 256, sizeof *t->rows))
+        return -1;
     t->rows[t->nrows++] = row;
     return 0;
 }

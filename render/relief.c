@@ -1,6 +1,8 @@
 /* relief: ring-light reflectance with marched shadows (formula in relief.h). */
 #include "relief.h"
 
+#include "grow.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -302,13 +304,8 @@ static void make_pad(relief *r, double hmax)
     long W = (long)ceil(smax > PAD_MAX ? PAD_MAX : smax) + 3;
     long pn = (long)r->nx + 2 * W, pm = (long)r->ny + 2 * W;
     r->pw = 0;
-    if ((size_t)(pn * pm) > r->pad_cap) {
-        double *p = realloc(r->pad, (size_t)(pn * pm) * sizeof(double));
-        if (!p)
-            return; /* the march still works, with the wrapping reads */
-        r->pad = p;
-        r->pad_cap = (size_t)(pn * pm);
-    }
+    if (grow((void **)&r->pad, &r->pad_cap, (size_t)(pn * pm), sizeof(double)))
+        return; /* the march still works, with the wrapping reads */
     for (long j = 0; j < pm; j++)
         for (long i = 0; i < pn; i++)
             r->pad[j * pn + i] = g_at(r, i - W, j - W);

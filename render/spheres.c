@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "grow.h"
 #include "image.h"
 #include "occlude.h"
 
@@ -290,14 +291,9 @@ int spheres_draw(spheres *s, const spheres_cam *cam, int w, int h, size_t n, con
                  const float *val, double r, const cmap *m, uint32_t bg, uint32_t bar,
                  double bar_z0, double bar_z1, char *err, size_t errlen)
 {
-    if (n > s->cap) {
-        float *d = realloc(s->data, n * 4 * sizeof(float));
-        if (!d) {
-            snprintf(err, errlen, "GL: out of memory for %zu spheres", n);
-            return -1;
-        }
-        s->data = d;
-        s->cap = n;
+    if (grow((void **)&s->data, &s->cap, n, 4 * sizeof(float))) {
+        snprintf(err, errlen, "GL: out of memory for %zu spheres", n);
+        return -1;
     }
     glViewport(0, 0, w, h);
     clear_rgb(bg);

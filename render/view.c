@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "grow.h"
 #include "relief.h"
 #include "spheres.h"
 #include "splat.h"
@@ -335,14 +336,9 @@ static size_t slab_of(const view *v, const simfile_frame *fr, const float **pos,
 
 static int side_values(view *v, size_t n, const float *vel, char *err, size_t errlen)
 {
-    if (n > v->nvals) {
-        float *p = realloc(v->vals, n * sizeof(float));
-        if (!p) {
-            snprintf(err, errlen, "view side: out of memory");
-            return -1;
-        }
-        v->vals = p;
-        v->nvals = n;
+    if (grow((void **)&v->vals, &v->nvals, n, sizeof(float))) {
+        snprintf(err, errlen, "view side: out of memory");
+        return -1;
     }
     for (size_t i = 0; vel && i < n; i++)
         v->vals[i] = fabsf(vel[3 * i]); /* |p_x| = m |v_x|, m = 1 */
