@@ -1,4 +1,9 @@
 cmocka_dep = dependency('cmocka')
+# The tests' shared helpers (testutil.h): run a program and keep what it
+# printed, read and compare files, fail with a library's message.
+testutil_lib = static_library('testutil', 'testutil.c', dependencies : cmocka_dep)
+testutil_dep = declare_dependency(link_with : testutil_lib,
+  include_directories : include_directories('.'))
 subdir('engine')
 subdir('cli')
 subdir('cluster')

@@ -10,7 +10,7 @@ render_test_help_dep = declare_dependency(link_with : render_test_helpers,
   include_directories : include_directories('.'))
 
 test_render_exe = executable('test_render', 'test_render.c',
-  dependencies : [render_dep, render_test_help_dep, cmocka_dep])
+  dependencies : [render_dep, render_test_help_dep, testutil_dep, cmocka_dep])
 test('render', test_render_exe, suite : 'render', timeout : 120,
   workdir : meson.current_build_dir())
 
@@ -20,7 +20,7 @@ if is_variable('granrender_exe')
   # optional: a headless browser must play the MP4 (apt-get install chromium)
   chromium_prog = find_program('chromium', 'chromium-browser', required : false)
   test_render_cli_exe = executable('test_render_cli', 'test_render_cli.c',
-    dependencies : [render_dep, render_test_help_dep, cmocka_dep])
+    dependencies : [render_dep, render_test_help_dep, testutil_dep, cmocka_dep])
   test('render-cli', test_render_cli_exe, suite : 'render', timeout : 120,
     workdir : meson.current_build_dir(),
     args : [granrender_exe.full_path(),
@@ -40,7 +40,7 @@ benchmark('render', bench_render_exe, suite : 'render', timeout : 1800,
 # What a figure for a paper needs (axes, layouts at the panels' aspects,
 # contrast, no cell blocks), measured on synthetic files (test_figure.c).
 test_figure_exe = executable('test_figure', 'test_figure.c',
-  dependencies : [render_dep, render_test_help_dep, cmocka_dep])
+  dependencies : [render_dep, render_test_help_dep, testutil_dep, cmocka_dep])
 test('figure', test_figure_exe, suite : 'render', timeout : 120,
   workdir : meson.current_build_dir())
 

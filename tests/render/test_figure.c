@@ -27,6 +27,7 @@
 #include "pngio.h"
 #include "simfile.h"
 #include "view.h"
+#include "testutil.h"
 
 #define PI 3.14159265358979323846
 
@@ -51,21 +52,18 @@ static void shot_open(shot *s, const char *path, const int *kinds, int nv, int a
 {
     memset(s, 0, sizeof *s);
     s->sf = simfile_open(path, err, sizeof err);
-    if (!s->sf)
-        fail_msg("%s", err);
+    TU_CHECK(s->sf, err);
     const simfile_info *in = simfile_get_info(s->sf);
     s->nv = nv;
     for (int k = 0; k < nv; k++) {
         int src = simfile_view_needs(s->sf, kinds[k], err, sizeof err);
-        if (!src)
-            fail_msg("%s", err);
+        TU_CHECK(src, err);
         view_opts o;
         view_opts_default(&o);
         o.frames = in->frames;
         o.raster = VIEW_RASTER_CPU;
         s->v[k] = view_create(kinds[k], in, src, &o, NULL, err, sizeof err);
-        if (!s->v[k])
-            fail_msg("%s", err);
+        TU_CHECK(s->v[k], err);
     }
     int what = 0;
     for (int k = 0; k < nv; k++)
@@ -81,8 +79,7 @@ static void shot_open(shot *s, const char *path, const int *kinds, int nv, int a
     if (!w)
         layout_default_size(s->v, nv, 0, axes, &w, &h);
     s->lay = layout_create(w, h, s->v, nv, NULL, 0.0, axes, err, sizeof err);
-    if (!s->lay)
-        fail_msg("%s", err);
+    TU_CHECK(s->lay, err);
     for (size_t t = 0; t < at; t++) {
         simfile_frame fr;
         assert_int_equal(simfile_read(s->sf, t, what, &fr, err, sizeof err), 0);
@@ -91,8 +88,7 @@ static void shot_open(shot *s, const char *path, const int *kinds, int nv, int a
     }
     simfile_frame fr;
     assert_int_equal(simfile_read(s->sf, at, what, &fr, err, sizeof err), 0);
-    if (layout_draw(s->lay, in, &fr, at, err, sizeof err))
-        fail_msg("%s", err);
+    TU_CHECK(!layout_draw(s->lay, in, &fr, at, err, sizeof err), err);
 }
 
 static void shot_close(shot *s)
@@ -458,8 +454,7 @@ static void test_insitu_lookahead(void **st)
             o.hi[0] = 2;
         }
         insitu *m = insitu_create(&g, N, &o, err, sizeof err);
-        if (!m)
-            fail_msg("%s", err);
+        TU_CHECK(m, err);
         for (int k = 0; k < 33; k++) {
             for (int i = 0; i < N; i++) {
                 double x = (i % 100) + 0.5;
@@ -478,8 +473,7 @@ static void test_insitu_lookahead(void **st)
                                 .n = N,
                                 .pos = pos,
                                 .vel = vel};
-            if (insitu_frame(m, &fr, err, sizeof err))
-                fail_msg("%s", err);
+            TU_CHECK(!insitu_frame(m, &fr, err, sizeof err), err);
         }
         assert_int_equal(insitu_close(m, err, sizeof err), 0);
         assert_int_equal(insitu_frames(m), 33);
@@ -588,8 +582,7 @@ static void test_smooth(void **st)
         view *v = view_create(kinds[k], simfile_get_info(sf),
                               simfile_view_needs(sf, kinds[k], err, sizeof err), &o, NULL, err,
                               sizeof err);
-        if (!v)
-            fail_msg("%s", err);
+        TU_CHECK(v, err);
         simfile_frame f;
         assert_int_equal(simfile_read(sf, 0, view_source(v), &f, err, sizeof err), 0);
         assert_int_equal(view_scan(v, &f, err, sizeof err), 0);

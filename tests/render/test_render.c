@@ -25,6 +25,7 @@
 #include "spheres.h"
 #include "splat.h"
 #include "view.h"
+#include "testutil.h"
 
 #define PI 3.14159265358979323846
 
@@ -49,14 +50,13 @@ static void draw_one(const char *path, int kind, const view_opts *o, glctx *gl, 
     int src = simfile_view_needs(sf, kind, err, sizeof err);
     assert_true(src != 0);
     view *v = view_create(kind, simfile_get_info(sf), src, o, gl, err, sizeof err);
-    if (!v)
-        fail_msg("%s", err);
+    TU_CHECK(v, err);
     simfile_frame fr;
     assert_int_equal(simfile_read(sf, 0, view_source(v), &fr, err, sizeof err), 0);
     assert_int_equal(view_scan(v, &fr, err, sizeof err), 0);
     assert_int_equal(view_fix_range(v, err, sizeof err), 0);
-    if (view_draw(v, &fr, 0, im, 0, 0, image_width(im), image_height(im), err, sizeof err))
-        fail_msg("%s", err);
+    TU_CHECK(!view_draw(v, &fr, 0, im, 0, 0, image_width(im), image_height(im), err, sizeof err),
+             err);
     view_destroy(v);
     simfile_close(sf);
 }
@@ -388,8 +388,7 @@ static void test_mp4_readback(void **st)
     image *im = image_create(W, H, err, sizeof err);
     mp4_opts mo = {.fps = FPS, .crf = 20};
     mp4 *m = mp4_open("t_movie.mp4", W, H, &mo, err, sizeof err);
-    if (!m)
-        fail_msg("%s", err);
+    TU_CHECK(m, err);
     for (int f = 0; f < F; f++) {
         image_fill(im, 0, 0, W, H, IMAGE_RGB(200, 200, 200));
         image_fill(im, f * 6, 10, 12, 12, IMAGE_RGB(255, 0, 0));

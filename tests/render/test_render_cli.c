@@ -18,43 +18,26 @@
 #include "avcheck.h"
 #include "mksim.h"
 #include "pngio.h"
+#include "testutil.h"
 
 #define PI 3.14159265358979323846
 
 static const char *granrender, *ffprobe, *ffmpeg, *chromium;
 static char out[4096]; /* stderr of the last run */
 
-/* Run granrender with `args`; returns its exit status (-1 when it died of a signal). */
+/* Run granrender with `args`; returns its exit status (-1 when it died of a
+ * signal), its stderr in `out` (stdout to cli_stdout.txt). --force: the
+ * outputs of an earlier run of this test are overwritten. */
 static int run(const char *args)
 {
-    char cmd[2048];
-    /* --force: the outputs of an earlier run of this test are overwritten */
-    snprintf(cmd, sizeof cmd, "%s %s --force --quiet >cli_stdout.txt 2>cli_stderr.txt", granrender,
-             args);
-    int st = system(cmd);
-    FILE *f = fopen("cli_stderr.txt", "r");
-    size_t n = f ? fread(out, 1, sizeof out - 1, f) : 0;
-    out[n] = '\0';
-    if (f)
-        fclose(f);
-    if (!WIFEXITED(st))
-        return -1;
-    return WEXITSTATUS(st);
-}
-
-static int lines(const char *s)
-{
-    int n = 0;
-    for (; *s; s++)
-        n += *s == '\n';
-    return n;
+    return tu_run(out, sizeof out, "%s %s --force --quiet 2>&1 >cli_stdout.txt", granrender, args);
 }
 
 /* Bad input: status `code`, one line naming `what`. */
 static void expect_fail(const char *args, int code, const char *what)
 {
     int rc = run(args);
-    if (rc != code || !strstr(out, what) || lines(out) != 1)
+    if (rc != code || !strstr(out, what) || tu_lines(out) != 1)
         fail_msg("granrender %s: exit %d, stderr '%s' (wanted %d and '%s')", args, rc, out, code,
                  what);
 }
@@ -203,7 +186,7 @@ static void test_bad_files(void **st)
     snprintf(cmd, sizeof cmd, "head -c %ld c_grains.h5 > c_trunc.h5", (long)(sb.st_size * 6 / 10));
     assert_int_equal(system(cmd), 0);
     int rc = run("c_trunc.h5 -o x.mp4");
-    if (rc != 1 || !strstr(out, "c_trunc.h5") || lines(out) != 1)
+    if (rc != 1 || !strstr(out, "c_trunc.h5") || tu_lines(out) != 1)
         fail_msg("truncated: exit %d, '%s'", rc, out);
     write_particle_file("c_nan.h5", 3);
     expect_fail("c_nan.h5 -o x.mp4 --view side", 1,
@@ -236,10 +219,9 @@ static void test_movie(void **st)
                  "stream=codec_name,pix_fmt,nb_read_frames -of csv=p=0 c_movie.mp4 > c_probe.txt",
                  ffprobe);
         assert_int_equal(system(cmd), 0);
-        FILE *f = fopen("c_probe.txt", "r");
-        char line[256] = "";
-        assert_non_null(fgets(line, sizeof line, f));
-        fclose(f);
+        char line[256];
+        assert_true(tu_read_file("c_probe.txt", line, sizeof line) > 0);
+        line[strcspn(line, "\n")] = '\0'; /* its first line */
         assert_non_null(strstr(line, "yuv420p"));
         assert_non_null(strstr(line, ",16"));
     }
@@ -284,12 +266,8 @@ static void test_browser_plays(void **st)
              "--dump-dom file://%s/c_play.html > c_dom.txt 2>/dev/null",
              chromium, cwd, cwd);
     assert_int_equal(system(cmd), 0);
-    f = fopen("c_dom.txt", "r");
-    assert_non_null(f);
     static char dom[65536];
-    size_t n = fread(dom, 1, sizeof dom - 1, f);
-    dom[n] = '\0';
-    fclose(f);
+    tu_read_file("c_dom.txt", dom, sizeof dom);
     const char *p = strstr(dom, "PLAYED ");
     if (!p)
         fail_msg("the browser did not play c_movie.mp4: %.200s",
@@ -311,8 +289,7 @@ static void test_png_still_strobe(void **st)
         fail_msg("exit %d: %s", rc, out);
     char err[256];
     image *im = pngio_read("c_frames/frame_000007.png", err, sizeof err);
-    if (!im)
-        fail_msg("%s", err);
+    TU_CHECK(im, err);
     assert_int_equal(image_width(im), 800);
     assert_int_equal(image_height(im), 240);
     image_destroy(im);
@@ -360,8 +337,7 @@ static void test_raster_gl_cpu(void **st)
             fail_msg("--raster %s: exit %d: %s", r[k], rc, out);
         snprintf(args, sizeof args, "c_raster_%s.png", r[k]);
         im[k] = pngio_read(args, err, sizeof err);
-        if (!im[k])
-            fail_msg("%s", err);
+        TU_CHECK(im[k], err);
     }
     size_t n = (size_t)image_width(im[0]) * (size_t)image_height(im[0]), near = 0, far = 0;
     const uint32_t *a = image_pixels(im[0]), *b = image_pixels(im[1]);
@@ -408,8 +384,7 @@ static int bright_box(const char *png, int x0, int y0, int x1, int y1)
 {
     char err[256];
     image *im = pngio_read(png, err, sizeof err);
-    if (!im)
-        fail_msg("%s", err);
+    TU_CHECK(im, err);
     int n = 0;
     for (int y = y0; y < y1 && y < image_height(im); y++)
         for (int x = x0; x < x1 && x < image_width(im); x++) {

@@ -13,6 +13,7 @@
 
 #include "stat_phase.h"
 #include "stat_spec.h"
+#include "testutil.h"
 
 #include <hdf5.h>
 #include <math.h>
@@ -168,55 +169,15 @@ static void write_store(const char *path, const synth *y)
     H5Fclose(f);
 }
 
-/* Run granstat with arguments; capture stdout into out. Returns exit status. */
+/* Run granstat with arguments; capture stdout and stderr into out. Returns exit status. */
 static int run(char *out, size_t outlen, const char *fmt, ...)
 {
-    char args[2048], cmd[4096];
+    char args[2048];
     va_list ap;
     va_start(ap, fmt);
     vsnprintf(args, sizeof args, fmt, ap);
     va_end(ap);
-    snprintf(cmd, sizeof cmd, "'%s' %s 2>&1", granstat_path, args);
-    FILE *p = popen(cmd, "r");
-    assert_non_null(p);
-    size_t m = fread(out, 1, outlen - 1, p);
-    out[m] = 0;
-    /* Drain what does not fit, so that a long output (--help) is not cut by
-     * SIGPIPE and its exit status is the program's. */
-    char sink[4096];
-    while (fread(sink, 1, sizeof sink, p) > 0)
-        ;
-    int st = pclose(p);
-    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
-
-/* 1 when files a and b hold the same bytes. */
-static int same_file(const char *a, const char *b)
-{
-    FILE *fa = fopen(a, "rb"), *fb = fopen(b, "rb");
-    int same = fa && fb;
-    while (same) {
-        int ca = fgetc(fa), cb = fgetc(fb);
-        if (ca != cb)
-            same = 0;
-        if (ca == EOF || cb == EOF)
-            break;
-    }
-    if (fa)
-        fclose(fa);
-    if (fb)
-        fclose(fb);
-    return same;
-}
-
-static double value_after(const char *text, const char *key)
-{
-    const char *p = strstr(text, key);
-    if (!p) {
-        print_error("'%s' not in output:\n%s\n", key, text);
-        fail();
-    }
-    return strtod(p + strlen(key), NULL);
+    return tu_run(out, outlen, "'%s' %s 2>&1", granstat_path, args);
 }
 
 static void tmp_path(char *buf, size_t len, const char *name)
@@ -322,7 +283,7 @@ static void test_psd_sine_commensurate(void **state)
     /* lambda = 200/14: exactly 14 periods in the box. */
     sine_store(path, 200.0 / 14, 4);
     assert_int_equal(run(out, sizeof out, "'%s' psd", path), 0);
-    double lam = value_after(out, "lambda: ");
+    double lam = tu_value_after(out, "lambda: ");
     /* A mode that fits the box lands in one bin exactly (no leakage): only the
      * float storage of positions (~1e-7 relative) separates it from 14.2857. */
     assert_true(fabs(lam - 200.0 / 14) < 1e-3);
@@ -336,7 +297,7 @@ static void test_psd_sine_between_bins(void **state)
     /* lambda = 13: 15.38 periods, between the bins m = 15 and 16. */
     sine_store(path, 13.0, 4);
     assert_int_equal(run(out, sizeof out, "'%s' psd", path), 0);
-    double lam = value_after(out, "lambda: ");
+    double lam = tu_value_after(out, "lambda: ");
     /* The parabola through log P refines the peak within its bin; with the
      * leakage of an unwindowed transform it is good to a half bin, dk/2 =
      * pi/Lx, i.e. dlambda = lambda^2 (dk/2) / (2 pi) = lambda^2/(2 Lx) = 0.42. */
@@ -374,7 +335,7 @@ static void test_wavelength_every(void **state)
     assert_null(fgets(line, sizeof line, f));
     fclose(f);
     assert_int_equal(run(out, sizeof out, "'%s' wavelength --to 4", path), 0);
-    assert_true(fabs(value_after(out, "lambda: ") - want[0]) < 1e-3);
+    assert_true(fabs(tu_value_after(out, "lambda: ") - want[0]) < 1e-3);
     assert_int_equal(run(out, sizeof out, "'%s' com --every 4", path), 2);
     assert_non_null(strstr(out, "--every: only for wavelength"));
     assert_int_equal(run(out, sizeof out, "'%s' wavelength --every 9", path), 2);
@@ -487,9 +448,9 @@ static void test_bubble_shrinking(void **state)
      * radius falls at a constant rate here, so the radius line fits better
      * than the area line. Same ~0.05 tolerance: the last radii, 1-3 cells,
      * carry the largest relative error but weigh little in 16 points. */
-    double rs = value_after(out, "d sqrt(A/pi)/dc = ");
-    double r2a = value_after(out, "per cycle (r^2 "),
-           r2r = value_after(out, "sigma per cycle (r^2 ");
+    double rs = tu_value_after(out, "d sqrt(A/pi)/dc = ");
+    double r2a = tu_value_after(out, "per cycle (r^2 "),
+           r2r = tu_value_after(out, "sigma per cycle (r^2 ");
     assert_true(fabs(rs + v) < 0.05);
     assert_true(r2r > r2a);
     /* Gone when R < ~1: the last cycle with >= 2 cells is 15 (R = 1.25 holds the
@@ -777,7 +738,7 @@ static void test_period3_cli(void **state)
                          "--map-at 12,20",
                          path, pat),
                      0);
-    assert_true(same_file(png, m12));
+    assert_true(tu_same_file(png, m12));
     FILE *p20 = fopen(m20, "rb");
     assert_non_null(p20);
     fclose(p20);

@@ -24,6 +24,7 @@
 #include "h5read.h"
 #include "h5store.h"
 #include "scene.h"
+#include "testutil.h"
 
 static const char *gransim, *granrender;
 static char out[8192]; /* stderr of the last run */
@@ -42,10 +43,10 @@ static const char scene_text[] =
     "[output]\nframes_per_cycle = 8\n";
 
 /* Run `prog args` in directory `dir` (NULL = here); returns the exit status
- * (-1 when it died of a signal), stderr in `out`. */
+ * (-1 when it died of a signal), stderr in `out` (stdout to store_stdout.txt). */
 static int run_in(const char *dir, const char *prog, const char *fmt, ...)
 {
-    char args[2048], cmd[8192];
+    char args[2048];
     va_list ap;
     va_start(ap, fmt);
     vsnprintf(args, sizeof args, fmt, ap);
@@ -53,23 +54,8 @@ static int run_in(const char *dir, const char *prog, const char *fmt, ...)
     char here[1024];
     if (!getcwd(here, sizeof here))
         return -1;
-    snprintf(cmd, sizeof cmd, "cd %s && %s %s >%s/store_stdout.txt 2>%s/store_stderr.txt",
-             dir ? dir : ".", prog, args, here, here);
-    int st = system(cmd);
-    FILE *f = fopen("store_stderr.txt", "r");
-    size_t n = f ? fread(out, 1, sizeof out - 1, f) : 0;
-    out[n] = '\0';
-    if (f)
-        fclose(f);
-    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
-
-static int lines(const char *s)
-{
-    int n = 0;
-    for (; *s; s++)
-        n += *s == '\n';
-    return n;
+    return tu_run(out, sizeof out, "cd %s && %s %s 2>&1 >%s/store_stdout.txt", dir ? dir : ".",
+                  prog, args, here);
 }
 
 /* gransim on the test scene with extra --set options, writing `file`. */
@@ -293,10 +279,10 @@ static void test_unservable_view(void **st)
 {
     (void)st;
     int rc = run_in(NULL, granrender, "store_side.h5 --view top -o store_x.mp4 --quiet");
-    if (rc != 2 || lines(out) != 1 || !strstr(out, "[output] views = top"))
+    if (rc != 2 || tu_lines(out) != 1 || !strstr(out, "[output] views = top"))
         fail_msg("granrender --view top of a slab-only file: exit %d, '%s'", rc, out);
     rc = run_in(NULL, granrender, "store_top.h5 --view side -o store_x.mp4 --quiet");
-    if (rc != 2 || lines(out) != 1 || !strstr(out, "[output] views = side"))
+    if (rc != 2 || tu_lines(out) != 1 || !strstr(out, "[output] views = side"))
         fail_msg("granrender --view side of a fields-only file: exit %d, '%s'", rc, out);
 }
 
@@ -412,7 +398,7 @@ static void test_movie_bad_options(void **st)
     };
     for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
         int rc = run_in(NULL, gransim, "%s %s", SCENE, bad[k].args);
-        if (rc != 2 || lines(out) != 1 || !strstr(out, bad[k].what))
+        if (rc != 2 || tu_lines(out) != 1 || !strstr(out, bad[k].what))
             fail_msg("gransim %s: exit %d, '%s' (wanted 2 and '%s')", bad[k].args, rc, out,
                      bad[k].what);
     }
