@@ -13,6 +13,7 @@
  */
 #include "granstat_args.h"
 #include "granstat_fig.h"
+#include "granstat_psd.h"
 #include "h5md_si.h"
 #include "outfile.h"
 #include "phys.h"
@@ -34,261 +35,8 @@
 
 /* ---------------------------------------------------------------- helpers */
 
-static FILE *open_csv(const gsa_opts *o, int *close_it)
-{
-    *close_it = 0;
-    if (!o->out)
-        return stdout;
-    FILE *f = fopen(o->out, "w");
-    if (f)
-        *close_it = 1;
-    return f;
-}
-
-static int finish_csv(FILE *f, int close_it, const char *path)
-{
-    int bad_write = ferror(f);
-    if (close_it && fclose(f))
-        bad_write = 1;
-    if (bad_write) {
-        fprintf(stderr, "granstat: %s: write failed\n", path ? path : "stdout");
-        return 1;
-    }
-    return 0;
-}
-
-/* Summary lines go to stdout; when the CSV also goes to stdout they lead it. */
-static void summary(const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    fputs("# ", stdout);
-    vfprintf(stdout, fmt, ap);
-    fputc('\n', stdout);
-    va_end(ap);
-}
-
-/* ---------------------------------------------------------------- psd */
-
-/* --before-landing without --at-phase (psd, wavelength): o->at_phase becomes
- * the stored plate phase just before the layer lands. Returns 0, or 2 after
- * the message when there is no such phase. */
-static int resolve_landing(sfile *f, gsa_opts *o)
-{
-    if (!o->before_landing || !isnan(o->at_phase))
-        return 0;
-    o->at_phase = strobe_landing_phase(f, o->from, o->contact);
-    if (isnan(o->at_phase))
-        return gsa_bad("%s: --before-landing needs positions and >= 4 frames per cycle",
-                       sfile_path(f));
-    summary("before landing: plate phase %.4f", o->at_phase);
-    return 0;
-}
-
-/* The summary lines of a psd_surfaces result. */
-static void psd_summary(sfile *f, const gsa_opts *o, const psd_result *r)
-{
-    const sfile_info *in = sfile_get_info(f);
-    double lam = 2 * M_PI / r->k0, law = phys_wavelength_law(in->geom.fstar, in->geom.depth);
-    summary("file: %s", sfile_path(f));
-    summary("frames averaged: %d%s", r->frames, isnan(o->at_phase) ? " (all phases)" : "");
-    summary("Lx: %g  bins: %d  dk: %.6g", in->geom.lx, r->nx, r->k[1]);
-    summary("k0 (top peak): %.5f  lambda: %.4f sigma  lambda/H: %.4f", r->k0, lam,
-            lam / in->geom.depth);
-    summary("law lambda/H = 1 + 1.1 f*^-1.32 at f* = %g: %.4f  (measured/law %.3f)", in->geom.fstar,
-            law / in->geom.depth, lam / law);
-    if (r->iu > 0 && r->pu > 0 && r->pb0 > 0)
-        summary("undulation peak (bottom, k < k0/3): k = %.5f (lambda %.1f sigma), "
-                "P = %.4g, P/P_bottom(k0) = %.3g",
-                r->ku, 2 * M_PI / r->ku, r->pu, r->pu / r->pb0);
-    else if (!r->have_bot)
-        summary("bottom surface: not available (fields only)");
-}
-
-static int cmd_psd(sfile *f, const gsa_opts *o_in, int wavelength_only)
-{
-    gsa_opts oo = *o_in, *o = &oo;
-    int rc = resolve_landing(f, o);
-    if (rc)
-        return rc;
-    const sfile_info *in = sfile_get_info(f);
-    char err[ERRLEN];
-    psd_result r;
-    rc = psd_surfaces(f, o->at_phase, o->from, o->to, o->cell, &r, err, sizeof err);
-    if (rc)
-        return rc == 2 ? gsa_bad("%s", err) : gsa_failure(err);
-    psd_summary(f, o, &r);
-    if (!wavelength_only || o->out) {
-        int cl;
-        FILE *csv = open_csv(o, &cl);
-        if (!csv) {
-            psd_result_free(&r);
-            return gsa_failure("cannot open CSV output");
-        }
-        fprintf(csv, "k,psd_top,psd_bottom\n");
-        for (int i = 1; i < r.len; i++)
-            fprintf(csv, "%.8g,%.8g,%.8g\n", r.k[i], r.top[i], r.have_bot ? r.bot[i] : NAN);
-        rc = finish_csv(csv, cl, o->out);
-    }
-    if (!rc && o->plot) {
-        char title[256];
-        snprintf(title, sizeof title, "PSD of the %s, Gamma %.3g f* %.3g N %g, lambda %.2f",
-                 r.have_bot ? "top and bottom" : "top", sfile_gamma(f)[r.last_frame],
-                 in->geom.fstar, in->geom.depth, 2 * M_PI / r.k0);
-        if (gsfig_spectra(o->plot, r.k, r.top, r.have_bot ? r.bot : NULL, r.len, r.k0,
-                          r.iu > 0 ? r.ku : 0, title, err, sizeof err))
-            rc = gsa_failure(err);
-    }
-    psd_result_free(&r);
-    return rc;
-}
-
-/* The power-weighted mean k of the top spectrum over 0.6 k0 <= k <= 1.6 k0:
- * between two modes of the box when the pattern sits between them. */
-static double band_centroid(const psd_result *r)
-{
-    double sw = 0, swk = 0;
-    for (int i = 1; i < r->len; i++)
-        if (r->k[i] >= 0.6 * r->k0 && r->k[i] <= 1.6 * r->k0 && r->top[i] > 0) {
-            sw += r->top[i];
-            swk += r->top[i] * r->k[i];
-        }
-    return sw > 0 ? swk / sw : NAN;
-}
-
-/* wavelength --every W: lambda(t), one spectrum per window of W cycles from
- * --from on (only whole windows before --to or the end of the run), as CSV
- * rows; the plot draws lambda/H per window against the law's. A window
- * without frames is an error: the windows must tile the run. */
-static int wavelength_windows(sfile *f, const gsa_opts *o)
-{
-    const sfile_info *in = sfile_get_info(f);
-    const layer_geom *g = &in->geom;
-    const double *cy = sfile_cycle(f);
-    double cmin = INFINITY, cmax = -INFINITY;
-    for (int64_t i = 0; i < in->nframes; i++) {
-        cmin = fmin(cmin, cy[i]);
-        cmax = fmax(cmax, cy[i]);
-    }
-    /* The last frame stands for the time up to the next one. */
-    double dc = in->nframes > 1 ? (cmax - cmin) / (double)(in->nframes - 1) : 0;
-    double end = fmin(o->to, cmax + dc + 1e-9), law = phys_wavelength_law(g->fstar, g->depth);
-    int nwin = (int)floor((end - o->from) / o->every + 1e-9);
-    if (nwin < 1)
-        return gsa_bad("%s: --every %g: no whole window between cycle %g and %g", sfile_path(f),
-                       o->every, o->from, end);
-    double *xc = malloc(2 * (size_t)nwin * sizeof *xc);
-    if (!xc)
-        return gsa_failure("out of memory");
-    int cl, rc = 0, twod = cols_use_2d(in, o->grid);
-    FILE *csv = open_csv(o, &cl);
-    if (!csv) {
-        free(xc);
-        return gsa_failure("cannot open CSV output");
-    }
-    fprintf(csv, "cycle_from,cycle_to,frames,k0,lambda,lambda_over_H,lambda_centroid_over_H,"
-                 "law_over_H,ratio\n");
-    double lo = INFINITY, hi = -INFINITY;
-    for (int w = 0; w < nwin && !rc; w++) {
-        double c0 = o->from + w * o->every, c1 = c0 + o->every;
-        char err[ERRLEN];
-        psd_result r;
-        int e = twod ? psd_columns(f, o->at_phase, c0, c1, o->cell, &r, err, sizeof err)
-                     : psd_surfaces(f, o->at_phase, c0, c1, o->cell, &r, err, sizeof err);
-        if (e) {
-            rc = e == 2 ? gsa_bad("%s (window %g-%g)", err, c0, c1) : gsa_failure(err);
-            break;
-        }
-        double lam = 2 * M_PI / r.k0, lamc = 2 * M_PI / band_centroid(&r);
-        fprintf(csv, "%g,%g,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", c0, c1, r.frames, r.k0, lam,
-                lam / g->depth, lamc / g->depth, law / g->depth, lam / law);
-        xc[w] = 0.5 * (c0 + c1);
-        xc[nwin + w] = lam / g->depth;
-        lo = fmin(lo, lam / g->depth);
-        hi = fmax(hi, lam / g->depth);
-        psd_result_free(&r);
-    }
-    int rc2 = finish_csv(csv, cl, o->out);
-    rc = rc ? rc : rc2;
-    if (!rc) {
-        summary("file: %s", sfile_path(f));
-        summary("windows: %d of %g cycles from cycle %g", nwin, o->every, o->from);
-        summary("lambda/H first window: %.4f  last window: %.4f", xc[nwin], xc[2 * nwin - 1]);
-        summary("lambda/H range over windows: %.4f .. %.4f", lo, hi);
-        summary("law lambda/H = 1 + 1.1 f*^-1.32 at f* = %g: %.4f", g->fstar, law / g->depth);
-    }
-    if (!rc && o->plot) {
-        /* y: the measured lambda/H per window, then the law's, columns of nwin. */
-        char err[ERRLEN], title[256];
-        double *y = malloc(2 * (size_t)nwin * sizeof *y);
-        if (!y) {
-            free(xc);
-            return gsa_failure("out of memory");
-        }
-        for (int w = 0; w < nwin; w++) {
-            y[w] = xc[nwin + w];
-            y[nwin + w] = law / g->depth;
-        }
-        const char *labels[2] = {"measured (peak)", "law 1 + 1.1 f*^-1.32"};
-        snprintf(title, sizeof title, "lambda(t), f* %.3g, N %g, windows of %g cycles", g->fstar,
-                 g->depth, o->every);
-        if (gsfig_table(o->plot, title, "drive cycle (window centre)", "lambda / H", xc, y,
-                        (size_t)nwin, (size_t)nwin, 2, labels, err, sizeof err))
-            rc = gsa_failure(err);
-        free(y);
-    }
-    free(xc);
-    return rc;
-}
-
-/* 3D: radially averaged spectrum of <z>(x, y). */
-static int cmd_wavelength(sfile *f, const gsa_opts *o_in)
-{
-    const sfile_info *in = sfile_get_info(f);
-    if (o_in->every > 0) {
-        gsa_opts oo = *o_in;
-        int rc = resolve_landing(f, &oo);
-        return rc ? rc : wavelength_windows(f, &oo);
-    }
-    if (!cols_use_2d(in, o_in->grid))
-        return cmd_psd(f, o_in, 1);
-    gsa_opts oo = *o_in, *o = &oo;
-    int rc = resolve_landing(f, o);
-    if (rc)
-        return rc;
-    char err[ERRLEN];
-    psd_result r;
-    rc = psd_columns(f, o->at_phase, o->from, o->to, o->cell, &r, err, sizeof err);
-    if (rc)
-        return rc == 2 ? gsa_bad("%s", err) : gsa_failure(err);
-    double lam = 2 * M_PI / r.k0, law = phys_wavelength_law(in->geom.fstar, in->geom.depth);
-    summary("file: %s", sfile_path(f));
-    summary("grid: %d x %d cells of %.3g x %.3g (%s), frames averaged: %d", r.g.nx, r.g.ny, r.g.dx,
-            r.g.dy, r.from_field ? "mean_height field" : "binned positions", r.frames);
-    summary("k0 (radial peak): %.5f  lambda: %.4f sigma  lambda/H: %.4f", r.k0, lam,
-            lam / in->geom.depth);
-    summary("law lambda/H = 1 + 1.1 f*^-1.32 at f* = %g: %.4f  (measured/law %.3f)", in->geom.fstar,
-            law / in->geom.depth, lam / law);
-    int cl;
-    FILE *csv = open_csv(o, &cl);
-    if (!csv) {
-        psd_result_free(&r);
-        return gsa_failure("cannot open CSV output");
-    }
-    fprintf(csv, "k,psd_radial\n");
-    for (int i = 1; i < r.len; i++)
-        fprintf(csv, "%.8g,%.8g\n", r.k[i], r.top[i]);
-    rc = finish_csv(csv, cl, o->out);
-    if (!rc && o->plot) {
-        char title[256];
-        snprintf(title, sizeof title, "radial PSD of <z>(x,y), f* %.3g N %g, lambda %.2f",
-                 in->geom.fstar, in->geom.depth, lam);
-        if (gsfig_spectra(o->plot, r.k, r.top, NULL, r.len, r.k0, 0, title, err, sizeof err))
-            rc = gsa_failure(err);
-    }
-    psd_result_free(&r);
-    return rc;
-}
+/* ---------------------------------------------------------------- helpers:
+ * gsa_open_csv, gsa_finish_csv and gsa_summary (granstat_args.c) */
 
 /* ---------------------------------------------------------------- com */
 
@@ -324,13 +72,13 @@ static int cmd_com(sfile *f, const gsa_opts *o)
         goto done;
     }
     int cl;
-    FILE *csv = open_csv(o, &cl);
+    FILE *csv = gsa_open_csv(o, &cl);
     if (!csv) {
         rc = gsa_failure("cannot open CSV output");
         goto done;
     }
-    summary("file: %s  frames: %lld  windows: %d of width %g", sfile_path(f), (long long)m, nw,
-            o->width);
+    gsa_summary("file: %s  frames: %lld  windows: %d of width %g", sfile_path(f), (long long)m, nw,
+                o->width);
     fprintf(csv, "t_over_T,plate");
     for (int w = 0; w < nw; w++)
         fprintf(csv, ",com_x%g", xs[w]);
@@ -341,7 +89,7 @@ static int cmd_com(sfile *f, const gsa_opts *o)
             fprintf(csv, ",%.6f", z[q * (nw + 1) + w]);
         fputc('\n', csv);
     }
-    rc = finish_csv(csv, cl, o->out);
+    rc = gsa_finish_csv(csv, cl, o->out);
     if (!rc && o->plot) {
         char title[200];
         snprintf(title, sizeof title, "centre of mass, Gamma %.3g f* %.3g N %g",
@@ -411,12 +159,13 @@ static int landings_verdicts(const land_result *a)
         n_every += v.period == 1;
         n_alt += v.period == 2;
         n_third += v.period == 3;
-        summary("x = %7.2f: %s  2nd half: <J> even %.2f odd %.2f, %s", a->xs[w], v.pattern,
-                v.j_even, v.j_odd, says);
+        gsa_summary("x = %7.2f: %s  2nd half: <J> even %.2f odd %.2f, %s", a->xs[w], v.pattern,
+                    v.j_even, v.j_odd, says);
     }
-    summary("verdict: %d of %d windows pushed every other cycle (f/2 flat or f/4, n = 2), %d every "
-            "cycle (f/2 waves, n = 1), %d every third cycle (f/3 flat or f/6, n = 3)",
-            n_alt, a->nw, n_every, n_third);
+    gsa_summary(
+        "verdict: %d of %d windows pushed every other cycle (f/2 flat or f/4, n = 2), %d every "
+        "cycle (f/2 waves, n = 1), %d every third cycle (f/3 flat or f/6, n = 3)",
+        n_alt, a->nw, n_every, n_third);
     return 0;
 }
 
@@ -444,19 +193,19 @@ static int cmd_landings(sfile *f, const gsa_opts *o)
         return rc == 2 ? gsa_bad("%s", err) : gsa_failure(err);
     int64_t nc = a.nc;
     int cl;
-    FILE *csv = open_csv(o, &cl);
+    FILE *csv = gsa_open_csv(o, &cl);
     if (!csv) {
         land_result_free(&a);
         return gsa_failure("cannot open CSV output");
     }
     landings_rows(csv, &a);
-    rc = finish_csv(csv, cl, o->out);
-    summary("file: %s  cycles %lld..%lld  Gamma %.3g f* %.3g N %g  (%s)", sfile_path(f),
-            (long long)a.cnum[0], (long long)a.cnum[nc - 1], g0, in->geom.fstar, in->geom.depth,
-            in->has_velocities ? "v from velocities" : "v from positions");
-    summary("cycle c runs from take-off phase %.4f of c to that of c + 1; window width %g",
-            a.takeoff, o->width);
-    summary("J = plate impulse per unit mass in the cycle / (g T); pushed (P) when J > 1/2");
+    rc = gsa_finish_csv(csv, cl, o->out);
+    gsa_summary("file: %s  cycles %lld..%lld  Gamma %.3g f* %.3g N %g  (%s)", sfile_path(f),
+                (long long)a.cnum[0], (long long)a.cnum[nc - 1], g0, in->geom.fstar, in->geom.depth,
+                in->has_velocities ? "v from velocities" : "v from positions");
+    gsa_summary("cycle c runs from take-off phase %.4f of c to that of c + 1; window width %g",
+                a.takeoff, o->width);
+    gsa_summary("J = plate impulse per unit mass in the cycle / (g T); pushed (P) when J > 1/2");
     int r = landings_verdicts(&a);
     if (r) {
         land_result_free(&a);
@@ -466,8 +215,8 @@ static int cmd_landings(sfile *f, const gsa_opts *o)
      * cost driver of the event-driven run (DESIGN.md s.4), not a landing test. */
     const double *ev = sfile_plate_events(f);
     if (!isnan(ev[a.bound[0]]) && !isnan(ev[a.bound[nc]]))
-        summary("plate collisions per grain per cycle (whole layer): %.3f",
-                (ev[a.bound[nc]] - ev[a.bound[0]]) / ((double)in->n * nc));
+        gsa_summary("plate collisions per grain per cycle (whole layer): %.3f",
+                    (ev[a.bound[nc]] - ev[a.bound[0]]) / ((double)in->n * nc));
     if (!rc && o->plot && gsfig_landings(o->plot, &a, err, sizeof err))
         rc = gsa_failure(err);
     land_result_free(&a);
@@ -502,24 +251,25 @@ static int shrink_summary(const phase_tracker *tr)
     double mean = 0, ra = 0, rr = 0;
     for (int i = 0; i < k; i++) {
         if (i < SHRINK_LIST)
-            summary("bubble %d: cycles %lld-%lld, area %.4g -> %.4g sigma^2: dA/dc = %.3g sigma^2 "
-                    "per cycle (r^2 %.3f), d sqrt(A/pi)/dc = %.3g sigma per cycle (r^2 %.3f)",
-                    sh[i].id, (long long)sh[i].first, (long long)sh[i].last, sh[i].a_first,
-                    sh[i].a_last, sh[i].area_slope, sh[i].area_r2, sh[i].radius_slope,
-                    sh[i].radius_r2);
+            gsa_summary(
+                "bubble %d: cycles %lld-%lld, area %.4g -> %.4g sigma^2: dA/dc = %.3g sigma^2 "
+                "per cycle (r^2 %.3f), d sqrt(A/pi)/dc = %.3g sigma per cycle (r^2 %.3f)",
+                sh[i].id, (long long)sh[i].first, (long long)sh[i].last, sh[i].a_first,
+                sh[i].a_last, sh[i].area_slope, sh[i].area_r2, sh[i].radius_slope, sh[i].radius_r2);
         mean += sh[i].area_slope / k;
         ra += sh[i].area_r2 / k;
         rr += sh[i].radius_r2 / k;
     }
     if (k > SHRINK_LIST)
-        summary("(%d more bubbles fitted)", k - SHRINK_LIST);
+        gsa_summary("(%d more bubbles fitted)", k - SHRINK_LIST);
     if (k)
-        summary("shrinking, %d bubbles seen in >= %d cycles: mean dA/dc = %.3g sigma^2 per cycle "
-                "(mean r^2 %.3f; of sqrt(A/pi) %.3f); curvature-driven kinks (v = D kappa) give "
-                "a constant dA/dt = -2 pi D: D = %.3g sigma^2 per cycle",
-                k, SHRINK_MIN_ROWS, mean, ra, rr, -mean / (2 * M_PI));
+        gsa_summary(
+            "shrinking, %d bubbles seen in >= %d cycles: mean dA/dc = %.3g sigma^2 per cycle "
+            "(mean r^2 %.3f; of sqrt(A/pi) %.3f); curvature-driven kinks (v = D kappa) give "
+            "a constant dA/dt = -2 pi D: D = %.3g sigma^2 per cycle",
+            k, SHRINK_MIN_ROWS, mean, ra, rr, -mean / (2 * M_PI));
     else
-        summary("shrinking: no bubble seen in >= %d cycles", SHRINK_MIN_ROWS);
+        gsa_summary("shrinking: no bubble seen in >= %d cycles", SHRINK_MIN_ROWS);
     free(sh);
     return 0;
 }
@@ -612,7 +362,7 @@ static int cmd_phase(sfile *f, const gsa_opts *o, int bubbles)
         rc = gsa_failure(err);
         goto done;
     }
-    csv = open_csv(o, &cl);
+    csv = gsa_open_csv(o, &cl);
     if (!csv) {
         rc = gsa_failure("cannot open CSV output");
         goto done;
@@ -643,34 +393,35 @@ static int cmd_phase(sfile *f, const gsa_opts *o, int bubbles)
     }
     phase_census cen;
     phase_tracker_census(tr, &cen);
-    summary("file: %s  Gamma %.3g f* %.3g N %g", sfile_path(f), sfile_gamma(f)[in->nframes - 1],
-            in->geom.fstar, in->geom.depth);
-    summary("local phase: sign of (-1)^c [h_c - (h_{c-1} + h_{c+1})/2], h = column centre-of-"
-            "mass height - z_p at plate phase %.4f, smoothed over %.3g sigma",
-            r.phase, r.smooth);
-    summary("grid: %d x %d cells of %.3g x %.3g sigma (%s); cycles analysed: %lld", g->nx, g->ny,
-            g->dx, g->dy, r.s.from_field ? "mean_height field" : "binned positions",
-            (long long)used);
-    summary("mean kink length per cycle: %.3f sigma (%s)", cen.mean_kink_length,
-            g->ny == 1 ? "= kinks x Ly" : "2D");
-    summary("background phase flips: %d", cen.flips);
+    gsa_summary("file: %s  Gamma %.3g f* %.3g N %g", sfile_path(f), sfile_gamma(f)[in->nframes - 1],
+                in->geom.fstar, in->geom.depth);
+    gsa_summary("local phase: sign of (-1)^c [h_c - (h_{c-1} + h_{c+1})/2], h = column centre-of-"
+                "mass height - z_p at plate phase %.4f, smoothed over %.3g sigma",
+                r.phase, r.smooth);
+    gsa_summary("grid: %d x %d cells of %.3g x %.3g sigma (%s); cycles analysed: %lld", g->nx,
+                g->ny, g->dx, g->dy, r.s.from_field ? "mean_height field" : "binned positions",
+                (long long)used);
+    gsa_summary("mean kink length per cycle: %.3f sigma (%s)", cen.mean_kink_length,
+                g->ny == 1 ? "= kinks x Ly" : "2D");
+    gsa_summary("background phase flips: %d", cen.flips);
     if (bubbles) {
-        summary("bubbles (min area %.3g sigma^2): %d seen, %d at start, %d nucleated, %d splits",
-                min_area, cen.bubbles, cen.at_start, cen.nucleations, cen.splits);
-        summary("nucleation rate: %.4g per cycle per sigma^2 (box area %.6g)", cen.rate,
-                cen.box_area);
-        summary("completed lifetimes: %d, mean %.3g cycles; mean largest area %.4g sigma^2",
-                cen.completed, cen.mean_life, cen.mean_max_area);
+        gsa_summary(
+            "bubbles (min area %.3g sigma^2): %d seen, %d at start, %d nucleated, %d splits",
+            min_area, cen.bubbles, cen.at_start, cen.nucleations, cen.splits);
+        gsa_summary("nucleation rate: %.4g per cycle per sigma^2 (box area %.6g)", cen.rate,
+                    cen.box_area);
+        gsa_summary("completed lifetimes: %d, mean %.3g cycles; mean largest area %.4g sigma^2",
+                    cen.completed, cen.mean_life, cen.mean_max_area);
         if ((rc = shrink_summary(tr)))
             goto done;
     }
-    rc = finish_csv(csv, cl, o->out);
+    rc = gsa_finish_csv(csv, cl, o->out);
     csv = NULL;
     if (!rc && o->plot && gsfig_phase(o->plot, bubbles, g, kp.x, kp.c, kp.n, tr, err, sizeof err))
         rc = gsa_failure(err);
 done:
     if (csv)
-        finish_csv(csv, cl, o->out);
+        gsa_finish_csv(csv, cl, o->out);
     phase_tracker_destroy(tr);
     strobe_run_free(&r);
     free(s);
@@ -760,19 +511,22 @@ static void period3_summary(sfile *f, const strobe_run *r, const p3_rows *rows)
 {
     const sfile_info *in = sfile_get_info(f);
     const cols_grid *g = &r->s.g;
-    summary("file: %s  Gamma %.3g f* %.3g N %g", sfile_path(f), sfile_gamma(f)[in->nframes - 1],
-            in->geom.fstar, in->geom.depth);
-    summary("period-3 share: (|H_2|^2 + |H_4|^2) / sum_k |H_k|^2 of the 6-cycle DFT of the "
-            "local height at plate phase %.4f, smoothed over %.3g sigma; a cell is f/3 (or f/6) "
-            "at >= 1/2; class = cycle mod 3 it is lowest on",
-            r->phase, r->smooth);
-    summary("grid: %d x %d cells of %.3g x %.3g sigma (%s); windows analysed: %zu", g->nx, g->ny,
-            g->dx, g->dy, r->s.from_field ? "mean_height field" : "binned positions", rows->n);
+    gsa_summary("file: %s  Gamma %.3g f* %.3g N %g", sfile_path(f), sfile_gamma(f)[in->nframes - 1],
+                in->geom.fstar, in->geom.depth);
+    gsa_summary(
+        "period-3 share: (|H_2|^2 + |H_4|^2) / sum_k |H_k|^2 of the 6-cycle DFT of the "
+        "local height at plate phase %.4f, smoothed over %.3g sigma; a cell is f/3 (or f/6) "
+        "at >= 1/2; class = cycle mod 3 it is lowest on",
+        r->phase, r->smooth);
+    gsa_summary("grid: %d x %d cells of %.3g x %.3g sigma (%s); windows analysed: %zu", g->nx,
+                g->ny, g->dx, g->dy, r->s.from_field ? "mean_height field" : "binned positions",
+                rows->n);
     if (rows->n)
-        summary("largest period-3 share %.3f at cycle %lld; share >= 1/2 from cycle %lld to %lld; "
-                "last window (cycle %lld) %.3f",
-                rows->fmax, (long long)rows->cmax, (long long)rows->first, (long long)rows->last,
-                (long long)rows->xc[rows->n - 1], rows->y3[rows->n - 1]);
+        gsa_summary(
+            "largest period-3 share %.3f at cycle %lld; share >= 1/2 from cycle %lld to %lld; "
+            "last window (cycle %lld) %.3f",
+            rows->fmax, (long long)rows->cmax, (long long)rows->first, (long long)rows->last,
+            (long long)rows->xc[rows->n - 1], rows->y3[rows->n - 1]);
 }
 
 /* The maps of the kept windows, one file each; 0 or 1. */
@@ -867,7 +621,7 @@ static int cmd_period3(sfile *f, const gsa_opts *o)
         rc = gsa_failure("out of memory");
         goto done;
     }
-    csv = open_csv(o, &cl);
+    csv = gsa_open_csv(o, &cl);
     if (!csv) {
         rc = gsa_failure("cannot open CSV output");
         goto done;
@@ -877,7 +631,7 @@ static int cmd_period3(sfile *f, const gsa_opts *o)
         if (r.cycles[q] - r.cycles[q - 5] == 5)
             period3_window(o, &r, q, fr, rs, csv, &rows, &maps);
     period3_summary(f, &r, &rows);
-    rc = finish_csv(csv, cl, o->out);
+    rc = gsa_finish_csv(csv, cl, o->out);
     csv = NULL;
     if (!rc && o->plot &&
         gsfig_period3(o->plot, rows.xc, rows.y3, rows.yr, cap, rows.n, err, sizeof err))
@@ -886,7 +640,7 @@ static int cmd_period3(sfile *f, const gsa_opts *o)
         rc = period3_draw_maps(o, &r, &maps);
 done:
     if (csv)
-        finish_csv(csv, cl, o->out);
+        gsa_finish_csv(csv, cl, o->out);
     strobe_run_free(&r);
     free(fr);
     free(rs);
@@ -1019,17 +773,17 @@ int main(int argc, char **argv)
             return gsa_bad("%s", err);
         if (rc)
             return gsa_failure(err);
-        summary("wrote: %s (lengths in nm, 1 sigma = %.6g nm; time in s; velocities in m s-1)",
-                o.out, o.sigma_m * 1e9);
+        gsa_summary("wrote: %s (lengths in nm, 1 sigma = %.6g nm; time in s; velocities in m s-1)",
+                    o.out, o.sigma_m * 1e9);
         return 0;
     }
     sfile *f;
     if (sfile_open(o.file, &f, err, sizeof err))
         return gsa_bad("%s", err);
     if (!strcmp(o.cmd, "psd"))
-        rc = cmd_psd(f, &o, 0);
+        rc = gsp_psd(f, &o);
     else if (!strcmp(o.cmd, "wavelength"))
-        rc = cmd_wavelength(f, &o);
+        rc = gsp_wavelength(f, &o);
     else if (!strcmp(o.cmd, "com"))
         rc = cmd_com(f, &o);
     else if (!strcmp(o.cmd, "landings"))

@@ -345,3 +345,37 @@ int gsa_parse(int argc, char **argv, gsa_opts *o)
                    "table, export-si)",
                    o->cmd);
 }
+
+FILE *gsa_open_csv(const gsa_opts *o, int *close_it)
+{
+    *close_it = 0;
+    if (!o->out)
+        return stdout;
+    FILE *f = fopen(o->out, "w");
+    if (f)
+        *close_it = 1;
+    return f;
+}
+
+int gsa_finish_csv(FILE *f, int close_it, const char *path)
+{
+    int bad_write = ferror(f);
+    if (close_it && fclose(f))
+        bad_write = 1;
+    if (bad_write) {
+        fprintf(stderr, "granstat: %s: write failed\n", path ? path : "stdout");
+        return 1;
+    }
+    return 0;
+}
+
+/* Summary lines go to stdout; when the CSV also goes to stdout they lead it. */
+void gsa_summary(const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    fputs("# ", stdout);
+    vfprintf(stdout, fmt, ap);
+    fputc('\n', stdout);
+    va_end(ap);
+}

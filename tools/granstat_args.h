@@ -50,4 +50,12 @@ int gsa_bad(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 /* "granstat: msg" on stderr; returns 1 (a failure). */
 int gsa_failure(const char *msg);
 
+/* The CSV: -o's file (or stdout; *close_it says which), then closed and
+ * checked: 0, or 1 after "granstat: PATH: write failed". */
+FILE *gsa_open_csv(const gsa_opts *o, int *close_it);
+int gsa_finish_csv(FILE *f, int close_it, const char *path);
+
+/* A summary line "# ..." on stdout (before the CSV when that goes there too). */
+void gsa_summary(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+
 #endif

@@ -41,7 +41,7 @@ if get_option('render')
 endif
 
 # granstat: analyses of sim.h5 (docs/GRANSTAT.md), computed in analysis/.
-granstat_exe = executable('granstat', 'granstat.c', 'granstat_args.c', 'granstat_fig.c', 'h5md_si.c',
+granstat_exe = executable('granstat', 'granstat.c', 'granstat_args.c', 'granstat_fig.c', 'granstat_psd.c', 'h5md_si.c',
   dependencies : [analysis_dep, cli_dep], install : true)
 
 # numerics: error against CPU time of the numerical knobs, stiff scenes
