@@ -11,10 +11,11 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "frame.h"
 #include "scene.h"
-#include "sim.h"
 
 typedef struct h5s h5s;
+struct sim; /* engine/sim.h */
 
 typedef struct h5s_geom {
     size_t n;                /* grains */
@@ -50,7 +51,7 @@ h5s *h5s_reopen(const char *file, const char *path, const scene *sc, const h5s_g
  * by h5s_create this creates /checkpoint; on one made by h5s_reopen it
  * reads the slot frames_complete names into s (made by sim_create from the
  * same scene), validated. 0, 2 (the file does not fit) or 1, with err. */
-int h5s_checkpoint(h5s *h, sim *s, char *err, size_t errlen);
+int h5s_checkpoint(h5s *h, struct sim *s, char *err, size_t errlen);
 /* Rows (the second extent) of a stored per-frame dataset, e.g. the slab's
  * /particles/grains/slab/position/value; -1 when it has none. */
 int64_t h5s_stored_rows(const h5s *h, const char *dataset);

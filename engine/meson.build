@@ -1,7 +1,7 @@
 # The simulation library: no GL, no video here (DESIGN.md section 1).
 engine_src = files(
   'scene.c', 'drive.c', 'rng.c', 'collide.c', 'predict.c', 'grid.c',
-  'calendar.c', 'sim.c', 'sim_predict.c', 'checkpoint.c', 'audit.c', 'h5store.c', 'h5attr.c', 'h5read.c', 'outfile.c',
+  'calendar.c', 'frame.c', 'sim.c', 'sim_predict.c', 'checkpoint.c', 'audit.c', 'h5store.c', 'h5attr.c', 'h5read.c', 'outfile.c',
 )
 # The view fields, the inelastic ball, and the small shared modules: the
 # formulas used twice (phys), error lines (errmsg), the clock (wallclock).
@@ -22,7 +22,7 @@ engine_dep = declare_dependency(link_with : engine_lib,
   dependencies : [m_dep, hdf5_dep, inih_dep])
 
 # The public API: a scene, a run, its store and the one reader of sim.h5.
-engine_headers = files('scene.h', 'sim.h', 'h5store.h', 'h5read.h', 'fields.h')
+engine_headers = files('scene.h', 'frame.h', 'sim.h', 'h5store.h', 'h5read.h', 'fields.h')
 install_headers(engine_headers, subdir : 'gransim')
 pkg = import('pkgconfig')
 pkg.generate(engine_both.get_shared_lib(),
