@@ -9,7 +9,6 @@
 
 #include <hdf5.h>
 
-#include "checkpoint.h"
 #include "h5read.h"
 #include "outfile.h"
 #include "errmsg.h"
@@ -58,12 +57,11 @@ struct h5s {
     hid_t done;        /* root attribute frames_complete, the commit record */
     h5s_usage use;
     int compress;
-    int digits;     /* [output] field_digits */
-    int reopen;     /* h5s_reopen: series are opened, not created; no attribute written */
-    int64_t T0;     /* frames in the file when it was opened */
-    char why[400];  /* h5s_reopen: why a series does not fit the scene */
-    ckpt *ck;       /* /checkpoint (h5s_checkpoint), written before each frame's flush */
-    const sim *cks; /* the sim it holds */
+    int digits;    /* [output] field_digits */
+    int reopen;    /* h5s_reopen: series are opened, not created; no attribute written */
+    int64_t T0;    /* frames in the file when it was opened */
+    char why[400]; /* h5s_reopen: why a series does not fit the scene */
+    h5s_writer wr; /* the caller's group (h5s_set_writer), written before each frame's flush */
 };
 
 static void h5_quiet(void) { H5Eset_auto2(H5E_DEFAULT, NULL, NULL); }
@@ -578,35 +576,25 @@ h5s *h5s_reopen(const char *file, const char *path, const scene *sc, const h5s_g
     return h;
 }
 
-int h5s_checkpoint(h5s *h, sim *s, char *err, size_t errlen)
+_Static_assert(sizeof(hid_t) == sizeof(int64_t), "h5s_file returns an hid_t as int64_t");
+
+int64_t h5s_file(const h5s *h) { return h->file; }
+const char *h5s_file_name(const h5s *h) { return outfile_tmp(h->out); }
+
+int h5s_set_writer(h5s *h, const h5s_writer *w, char *err, size_t errlen)
 {
-    int rc = 1;
-    if (h->reopen) {
-        h->ck = ckpt_open(h->file, outfile_tmp(h->out), s, &rc, err, errlen);
-        if (h->ck && (rc = ckpt_read(h->ck, outfile_tmp(h->out), s, h->T, err, errlen))) {
-            ckpt_close(h->ck);
-            h->ck = NULL;
-        }
-        /* Validated; now the first change. A run killed inside a flush may
-         * have written metadata past the end of space its superblock records
-         * (EOA): new space is taken from past the file's whole length, so
-         * nothing it left is overwritten. */
-        if (h->ck && H5Fincrement_filesize(h->file, 0) < 0) {
-            snprintf(err, errlen, "%s: cannot extend its address space (HDF5 error)", h->path);
-            ckpt_close(h->ck);
-            h->ck = NULL;
-            rc = 1;
-        }
-    } else {
-        h->ck = ckpt_create(h->file, s, err, errlen);
-        rc = h->ck ? 0 : 1;
-        if (rc) {
-            size_t l = strlen(err);
-            snprintf(err + l, errlen - l, " in %s", h->path);
-        }
+    /* A reopened file is changed from here on. A run killed inside a flush
+     * may have written metadata past the end of space its superblock
+     * records (EOA): new space is taken from past the file's whole length,
+     * so nothing it left is overwritten. */
+    if (h->reopen && H5Fincrement_filesize(h->file, 0) < 0) {
+        snprintf(err, errlen, "%s: cannot extend its address space (HDF5 error)", h->path);
+        if (w->close)
+            w->close(w->user);
+        return 1;
     }
-    h->cks = h->ck ? s : NULL;
-    return h->ck ? 0 : rc;
+    h->wr = *w;
+    return 0;
 }
 
 int64_t h5s_stored_rows(const h5s *h, const char *dataset)
@@ -839,9 +827,9 @@ static int write_frame(h5s *h, const sim_frame *fr, char *err, size_t errlen)
         s->data = NULL;
     }
     h->T++;
-    /* The engine's state at this frame goes to the checkpoint slot that
-     * frames_complete = T will name, before the flush (checkpoint.h). */
-    if (h->ck && ckpt_write(h->ck, h->cks, h->T, err, errlen)) {
+    /* The caller's group (the engine's state at this frame in the
+     * checkpoint slot that frames_complete = T will name), before the flush. */
+    if (h->wr.frame && h->wr.frame(h->wr.user, h->T, err, errlen)) {
         size_t l = strlen(err);
         snprintf(err + l, errlen - l, " in %s", h->path);
         return 1;
@@ -941,8 +929,9 @@ int h5s_finish(h5s *h, int complete, int64_t *kept, char *err, size_t errlen)
         if (a >= 0)
             H5Aclose(a);
     }
-    ckpt_close(h->ck);
-    h->ck = NULL;
+    if (h->wr.close)
+        h->wr.close(h->wr.user);
+    h->wr = (h5s_writer){0};
     if (h->done >= 0)
         H5Aclose(h->done);
     for (int k = 0; k < h->ns; k++) {

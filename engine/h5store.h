@@ -15,7 +15,6 @@
 #include "scene.h"
 
 typedef struct h5s h5s;
-struct sim; /* engine/sim.h */
 
 typedef struct h5s_geom {
     size_t n;                /* grains */
@@ -46,12 +45,28 @@ h5s *h5s_create(const char *path, int force, const scene *sc, const h5s_geom *g,
  * h5s_finish when no frame is left, as h5s_create's. */
 h5s *h5s_reopen(const char *file, const char *path, const scene *sc, const h5s_geom *g, int *rc,
                 char *err, size_t errlen);
-/* Keep the engine's state in /checkpoint (engine/checkpoint.h), written
- * at every frame before it is counted in frames_complete. On a store made
- * by h5s_create this creates /checkpoint; on one made by h5s_reopen it
- * reads the slot frames_complete names into s (made by sim_create from the
- * same scene), validated. 0, 2 (the file does not fit) or 1, with err. */
-int h5s_checkpoint(h5s *h, struct sim *s, char *err, size_t errlen);
+/* A group of the caller's own in the store, written with every frame:
+ * gransim's /checkpoint (engine/checkpoint.h), which the store knows
+ * nothing of. h5s_file is the store's HDF5 file (an hid_t; the store
+ * flushes and closes it) and h5s_file_name its name on disk now (the
+ * temporary PATH.<pid>-<k>.part until the first frame, engine/outfile.h),
+ * for the caller's messages. */
+int64_t h5s_file(const h5s *h);
+const char *h5s_file_name(const h5s *h);
+/* The writer of that group. frame is called at every frame after the
+ * frame's data and before the flush that commits it, with the count that
+ * frames_complete will then hold: what it writes is on disk before the
+ * count moves on. close is called before the file is closed (the group's
+ * handles closed by then) and when setting the writer fails. A store made
+ * by h5s_reopen writes nothing before this call, so the caller reads and
+ * checks its group first and a refusal leaves the file byte for byte; the
+ * call then readies the file for writing. 0, or 1 with err. */
+typedef struct h5s_writer {
+    int (*frame)(void *user, int64_t frames, char *err, size_t errlen);
+    void (*close)(void *user);
+    void *user;
+} h5s_writer;
+int h5s_set_writer(h5s *h, const h5s_writer *w, char *err, size_t errlen);
 /* Rows (the second extent) of a stored per-frame dataset, e.g. the slab's
  * /particles/grains/slab/position/value; -1 when it has none. */
 int64_t h5s_stored_rows(const h5s *h, const char *dataset);

@@ -26,6 +26,7 @@
 #include "outfile.h"
 #include "progress.h"
 #include "resume.h"
+#include "runstore.h"
 #include "scene.h"
 #include "sim.h"
 #include "wallclock.h"
@@ -362,17 +363,6 @@ static const char *default_scene(char *buf, size_t len)
     return buf;
 }
 
-/* The view fields of the scene's [output] views, written beside (or instead
- * of) the particle series. The series are declared at the first frame: the
- * slab's row count is fixed by that frame's slab population (FORMAT.md). */
-typedef struct viewstore {
-    fields *f;
-    int id[FIELDS_COUNT]; /* h5s series of each computed field, -1 none */
-    int count_id;         /* /particles/grains/slab/count */
-    int declared;
-    size_t dropped_max; /* most slab grains left out at one frame */
-} viewstore;
-
 typedef struct runstate {
     h5s *store; /* NULL: no file (in-situ movie only) */
     viewstore vs;
@@ -385,95 +375,6 @@ typedef struct runstate {
     double cycles;
     double wall0;
 } runstate;
-
-/* Field grid of the scene (FORMAT.md, "View fields"). */
-static fields_geom scene_fields_geom(const scene *sc)
-{
-    int cyl = sc->geometry == SCENE_CYLINDER;
-    fields_geom g = {.dimension = sc->dimension,
-                     .cylinder = cyl,
-                     .lx = cyl ? sc->diameter : sc->lx,
-                     .ly = cyl ? sc->diameter : sc->ly,
-                     .cell = sc->field_cell,
-                     .slab_y = sc->slab_y,
-                     .slab_width = sc->slab_width,
-                     .strip_y = sc->spacetime_y,
-                     .strip_width = sc->spacetime_width,
-                     .slab_max = 0};
-    return g;
-}
-
-/* A slab that spans the whole box in y holds every grain: size it n rows
- * exactly, not fields' 1.5 x the first frame (room for grains drifting in). */
-static int slab_is_all(const scene *sc)
-{
-    double lo, hi;
-    scene_y_range(sc, &lo, &hi);
-    return sc->dimension == 2 || sc->slab_width <= 0.0 ||
-           (sc->slab_y - 0.5 * sc->slab_width < lo && sc->slab_y + 0.5 * sc->slab_width > hi);
-}
-
-/* Series path of field w: grids and the strip under /observables, the slab
- * under /particles/grains (FORMAT.md). */
-static void field_path(int w, char *out, size_t outlen)
-{
-    if (w >= FIELDS_SLAB_POSITION)
-        snprintf(out, outlen, "/particles/grains/%s", fields_name(w));
-    else
-        snprintf(out, outlen, "%s", fields_name(w));
-}
-
-static int declare_fields(runstate *rs, char *err, size_t errlen)
-{
-    viewstore *vs = &rs->vs;
-    double cell[2], origin[2];
-    fields_grid(vs->f, NULL, NULL, cell, origin);
-    for (int w = 0; w < FIELDS_COUNT; w++) {
-        size_t dims[3];
-        vs->id[w] = -1;
-        if (!fields_get(vs->f, w, dims))
-            continue;
-        int rank = dims[1] ? 2 : 1;
-        char path[96];
-        field_path(w, path, sizeof path);
-        int slab = w >= FIELDS_SLAB_POSITION;
-        vs->id[w] = h5s_add_field(rs->store, path, rank, dims, slab ? NULL : cell,
-                                  slab ? NULL : origin, err, errlen);
-        if (vs->id[w] < 0)
-            return 1;
-        if (h5s_set_unit(rs->store, vs->id[w], fields_unit(w))) {
-            snprintf(err, errlen, "%s: cannot write its unit", path);
-            return 1;
-        }
-    }
-    vs->count_id = -1;
-    if (vs->id[FIELDS_SLAB_POSITION] >= 0) {
-        vs->count_id = h5s_add_count(rs->store, "/particles/grains/slab/count", err, errlen);
-        if (vs->count_id < 0)
-            return 1;
-    }
-    vs->declared = 1;
-    return 0;
-}
-
-static int store_fields(runstate *rs, const sim_frame *fr, char *err, size_t errlen)
-{
-    viewstore *vs = &rs->vs;
-    if (fields_compute(vs->f, fr->n, fr->pos, fr->vel, fr->plate_z)) {
-        snprintf(err, errlen, "frame %lld: %s", (long long)fr->index, fields_error(vs->f));
-        return 1;
-    }
-    if (!vs->declared && declare_fields(rs, err, errlen))
-        return 1;
-    for (int w = 0; w < FIELDS_COUNT; w++)
-        if (vs->id[w] >= 0)
-            h5s_set_field(rs->store, vs->id[w], fields_get(vs->f, w, NULL));
-    if (vs->count_id >= 0)
-        h5s_set_count(rs->store, vs->count_id, (int32_t)fields_slab_count(vs->f));
-    if (fields_slab_dropped(vs->f) > vs->dropped_max)
-        vs->dropped_max = fields_slab_dropped(vs->f);
-    return 0;
-}
 
 #ifdef GS_HAVE_RENDER
 static int movie_frame(runstate *rs, const sim_frame *fr, char *err, size_t errlen)
@@ -499,7 +400,7 @@ static int movie_frame(runstate *rs, const sim_frame *fr, char *err, size_t errl
 static int on_frame(void *user, const sim_frame *fr, char *err, size_t errlen)
 {
     runstate *rs = user;
-    if (rs->store && rs->vs.f && store_fields(rs, fr, err, errlen))
+    if (rs->store && rs->vs.f && runstore_fields(rs->store, &rs->vs, fr, err, errlen))
         return 1;
     if (rs->store && h5s_write_frame(rs->store, fr, err, errlen))
         return 1;
@@ -518,88 +419,6 @@ static void on_progress(void *user, double done, double cycles, const sim_counte
     snprintf(extra, sizeof extra, "cycle %.1f/%g  %.2g collisions/s", cycles < 0 ? 0.0 : cycles,
              rs->cycles, el > 0 ? (double)(c->pair + c->plate + c->wall) / el : 0.0);
     progress_update(rs->bar, done, extra);
-}
-
-/* The box of /particles/grains/box (FORMAT.md): x and y the layer's edges
- * (1 for the plane of dimension 2), z the height of the engine's cell grid,
- * from the plate's lowest position -A up to A + 3 N + 10 (A the largest
- * plate amplitude of the run). z has no wall: a grain may fly above it. */
-static void store_geometry(const scene *sc, size_t n, h5s_geom *geo)
-{
-    *geo = (h5s_geom){.n = n, .frequency = scene_frequency(sc), .period = scene_period(sc)};
-    double w = 2.0 * M_PI * geo->frequency;
-    geo->edges[2] = 2.0 * scene_gamma_max(sc) / (w * w) + 3.0 * sc->depth + 10.0;
-    if (sc->geometry == SCENE_CYLINDER) {
-        geo->edges[0] = geo->edges[1] = sc->diameter;
-        geo->boundary[0] = geo->boundary[1] = geo->boundary[2] = "none";
-    } else if (sc->geometry == SCENE_HARDSPHERE) {
-        double L = cbrt((double)n * M_PI / 6.0 / sc->packing);
-        geo->edges[0] = geo->edges[1] = geo->edges[2] = L;
-        geo->boundary[0] = geo->boundary[1] = geo->boundary[2] = "periodic";
-        geo->frequency = geo->period = 1.0;
-    } else {
-        geo->edges[0] = sc->lx;
-        geo->edges[1] = sc->dimension == 3 ? sc->ly : 1.0;
-        geo->boundary[0] = "periodic";
-        geo->boundary[1] = sc->dimension == 3 ? "periodic" : "none";
-        geo->boundary[2] = "none";
-    }
-}
-
-/* Open sim.h5 and the binning of the scene's views. Returns 0, 1 or 2. */
-static int open_store(runstate *rs, const scene *sc, const char *out, int force, size_t n,
-                      char *err, size_t errlen)
-{
-    if (sc->views && sc->geometry == SCENE_HARDSPHERE) {
-        snprintf(err, errlen,
-                 "%s: [output] views: a hardsphere scene has no plate and no layer "
-                 "to view; set views = none",
-                 sc->path[0] ? sc->path : "scene");
-        return 2;
-    }
-    rs->vs.f = NULL;
-    if (sc->views) {
-        fields_geom fg = scene_fields_geom(sc);
-        if (slab_is_all(sc))
-            fg.slab_max = n;
-        rs->vs.f = fields_create(&fg, sc->views, err, errlen);
-        if (!rs->vs.f)
-            return 2;
-    }
-    h5s_geom geo;
-    store_geometry(sc, n, &geo);
-    int rc = 1;
-    rs->store = h5s_create(out, force, sc, &geo, &rc, err, errlen);
-    return rs->store ? 0 : rc;
-}
-
-/* --resume: reopen the cut-short store FILE (for PATH) and its view
- * fields, with the slab as many rows as the file's. Returns 0, 1 or 2. */
-static int reopen_store(runstate *rs, const scene *sc, const char *file, const char *path, size_t n,
-                        char *err, size_t errlen)
-{
-    h5s_geom geo;
-    store_geometry(sc, n, &geo);
-    int rc = 1;
-    rs->store = h5s_reopen(file, path, sc, &geo, &rc, err, errlen);
-    if (!rs->store || !sc->views)
-        return rs->store ? 0 : rc;
-    fields_geom fg = scene_fields_geom(sc);
-    if (slab_is_all(sc)) {
-        fg.slab_max = n;
-    } else if (sc->views & FIELDS_VIEW_SIDE) {
-        int64_t rows = h5s_stored_rows(rs->store, "/particles/grains/slab/position/value");
-        if (rows < 1 || rows > (int64_t)n) {
-            snprintf(err, errlen,
-                     "%s: /particles/grains/slab/position/value: missing, or not "
-                     "1..%zu rows",
-                     file, n);
-            return 2;
-        }
-        fg.slab_max = (size_t)rows;
-    }
-    rs->vs.f = fields_create(&fg, sc->views, err, errlen);
-    return rs->vs.f ? 0 : 2;
 }
 
 #ifdef GS_HAVE_RENDER
@@ -624,7 +443,7 @@ static int open_movie(runstate *rs, const opts *o, const scene *sc, size_t n, ch
         snprintf(err, errlen, "--movie: a hardsphere scene has no plate and no layer to view");
         return 2;
     }
-    fields_geom fg = scene_fields_geom(sc);
+    fields_geom fg = runstore_fields_geom(sc);
     insitu_geom g = {.dimension = sc->dimension,
                      .cylinder = fg.cylinder,
                      .lx = fg.lx,
@@ -853,15 +672,15 @@ static int resume_open(runstate *rs, sim *s, const scene *sc, const char *file, 
     if (frames == 0) {
         rc = outfile_adopt(old, file, path, err, errlen);
         if (!rc)
-            rc = open_store(rs, sc, path, 0, sim_count(s), err, errlen);
+            rc = runstore_open(&rs->store, &rs->vs, sc, path, 0, sim_count(s), err, errlen);
         /* the new .part holds the same scene (its header is on disk): one
          * file to resume from at any moment, not two */
         if (!rc)
             outfile_unlink(*old);
     } else {
-        rc = reopen_store(rs, sc, file, path, sim_count(s), err, errlen);
+        rc = runstore_reopen(&rs->store, &rs->vs, sc, file, path, sim_count(s), err, errlen);
     }
-    return rc ? rc : h5s_checkpoint(rs->store, s, err, errlen);
+    return rc ? rc : runstore_checkpoint(rs->store, s, frames > 0, path, err, errlen);
 }
 
 /* gransim --resume ARG (resume.h): carry the run on to its scene's end. */
@@ -952,9 +771,10 @@ int main(int argc, char **argv)
         return 0;
     }
     runstate rs = {.cycles = sc.cycles, .wall0 = wallclock_s()};
-    rc = out ? open_store(&rs, &sc, out, o.force, sim_count(s), err, sizeof err) : 0;
+    rc = out ? runstore_open(&rs.store, &rs.vs, &sc, out, o.force, sim_count(s), err, sizeof err)
+             : 0;
     if (!rc && rs.store)
-        rc = h5s_checkpoint(rs.store, s, err, sizeof err);
+        rc = runstore_checkpoint(rs.store, s, 0, out, err, sizeof err);
 #ifdef GS_HAVE_RENDER
     if (!rc && o.movie)
         rc = open_movie(&rs, &o, &sc, sim_count(s), err, sizeof err);

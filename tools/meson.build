@@ -28,7 +28,7 @@ if get_option('render')
   gransim_deps += render_dep
   gransim_defs += '-DGS_HAVE_RENDER'
 endif
-gransim_exe = executable('gransim', 'gransim.c', 'progress.c', 'resume.c',
+gransim_exe = executable('gransim', 'gransim.c', 'progress.c', 'resume.c', 'runstore.c',
   c_args : gransim_defs, dependencies : gransim_deps, install : true)
 
 # granball: the completely inelastic ball (engine/ball.c), plots from analysis/.
