@@ -53,6 +53,8 @@ struct ckpt {
     hid_t group;
     hid_t d[2][ND];
     size_t n, ncells;
+    int nslot; /* 2, or 1 for a bed */
+    int bed;   /* a bed (ckpt_create_bed): the state at the end of settling */
     image im;
 };
 
@@ -217,7 +219,9 @@ static int write_attrs(hid_t g, const ckpt *c, uint64_t hash)
     return bad;
 }
 
-static ckpt *ckpt_new(const sim *s)
+/* A run's checkpoint holds driven states, in the run's grid (common_bed =
+ * 2: gr_run until the drive starts); a bed the sim as it stands. */
+static ckpt *ckpt_new(const sim *s, int bed)
 {
     ckpt *c = calloc(1, sizeof *c);
     if (!c)
@@ -226,7 +230,9 @@ static ckpt *ckpt_new(const sim *s)
     for (int k = 0; k < 2 * ND; k++)
         c->d[k / ND][k % ND] = -1;
     c->n = s->n;
-    c->ncells = s->gr->ncells;
+    c->bed = bed;
+    c->nslot = bed ? 1 : 2;
+    c->ncells = (!bed && s->gr_run ? s->gr_run : s->gr)->ncells;
     if (image_alloc(&c->im, c->n, c->ncells)) {
         ckpt_close(c);
         return NULL;
@@ -234,10 +240,9 @@ static ckpt *ckpt_new(const sim *s)
     return c;
 }
 
-ckpt *ckpt_create(hid_t file, const sim *s, char *err, size_t errlen)
+static ckpt *create(hid_t file, const sim *s, int bed, uint64_t hash, char *err, size_t errlen)
 {
-    uint64_t hash = ckpt_scene_hash(&s->sc);
-    ckpt *c = ckpt_new(s);
+    ckpt *c = ckpt_new(s, bed);
     if (!c) {
         snprintf(err, errlen, "out of memory for the checkpoint of %zu grains", s->n);
         return NULL;
@@ -247,7 +252,7 @@ ckpt *ckpt_create(hid_t file, const sim *s, char *err, size_t errlen)
     hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
     H5Pset_layout(dcpl, H5D_CONTIGUOUS);
     H5Pset_alloc_time(dcpl, H5D_ALLOC_TIME_EARLY); /* overwritten in place: no allocation later */
-    for (int slot = 0; slot < 2 && !bad; slot++) {
+    for (int slot = 0; slot < c->nslot && !bad; slot++) {
         char name[16];
         snprintf(name, sizeof name, "slot%d", slot);
         hid_t g = H5Gcreate2(c->group, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
@@ -286,6 +291,16 @@ int ckpt_write(ckpt *c, const sim *s, int64_t frames, char *err, size_t errlen)
             return 1;
         }
     return 0;
+}
+
+ckpt *ckpt_create(hid_t file, const sim *s, char *err, size_t errlen)
+{
+    return create(file, s, 0, ckpt_scene_hash(&s->sc), err, errlen);
+}
+
+ckpt *ckpt_create_bed(hid_t file, const sim *s, uint64_t hash, char *err, size_t errlen)
+{
+    return create(file, s, 1, hash, err, errlen);
 }
 
 void ckpt_close(ckpt *c)
@@ -359,8 +374,10 @@ static int check_attrs(const ckpt *c, const char *path, uint64_t hash, int *rc, 
     }
     if (h != hash)
         return bad_input(rc, err, errlen, path,
-                         "scene_hash does not match the scene in "
-                         "/parameters (a different scene)");
+                         c->bed ? "scene_hash does not match the scene's bed keys (a bed of "
+                                  "another scene)"
+                                : "scene_hash does not match the scene in /parameters (a "
+                                  "different scene)");
     if (n != (int64_t)c->n || nc != (int64_t)c->ncells) {
         snprintf(msg, sizeof msg, "grains = %lld, cells = %lld; the stored scene makes %zu and %zu",
                  (long long)n, (long long)nc, c->n, c->ncells);
@@ -371,7 +388,7 @@ static int check_attrs(const ckpt *c, const char *path, uint64_t hash, int *rc, 
 
 static int open_slots(ckpt *c, const char *path, int *rc, char *err, size_t errlen)
 {
-    for (int slot = 0; slot < 2; slot++)
+    for (int slot = 0; slot < c->nslot; slot++)
         for (int k = 0; k < ND; k++) {
             char name[64], msg[160];
             snprintf(name, sizeof name, "slot%d/%s", slot, dnames[k]);
@@ -407,11 +424,11 @@ static int open_slots(ckpt *c, const char *path, int *rc, char *err, size_t errl
     return 0;
 }
 
-ckpt *ckpt_open(hid_t file, const char *path, const sim *s, int *rc, char *err, size_t errlen)
+static ckpt *open_ckpt(hid_t file, const char *path, const sim *s, int bed, uint64_t hash, int *rc,
+                       char *err, size_t errlen)
 {
-    uint64_t hash = ckpt_scene_hash(&s->sc);
     *rc = 1;
-    ckpt *c = ckpt_new(s);
+    ckpt *c = ckpt_new(s, bed);
     if (!c) {
         snprintf(err, errlen, "out of memory for the checkpoint of %zu grains", s->n);
         return NULL;
@@ -422,10 +439,9 @@ ckpt *ckpt_open(hid_t file, const char *path, const sim *s, int *rc, char *err, 
                    : -1;
     if (c->group < 0) {
         *rc = 2;
-        snprintf(err, errlen,
-                 "%s: holds no /checkpoint group (not written by a gransim that "
-                 "can resume)",
-                 path);
+        snprintf(err, errlen, "%s: holds no /checkpoint group (%s)", path,
+                 bed ? "not a bed gransim --save-bed wrote"
+                     : "not written by a gransim that can resume");
         ckpt_close(c);
         return NULL;
     }
@@ -435,6 +451,17 @@ ckpt *ckpt_open(hid_t file, const char *path, const sim *s, int *rc, char *err, 
     }
     *rc = 0;
     return c;
+}
+
+ckpt *ckpt_open(hid_t file, const char *path, const sim *s, int *rc, char *err, size_t errlen)
+{
+    return open_ckpt(file, path, s, 0, ckpt_scene_hash(&s->sc), rc, err, errlen);
+}
+
+ckpt *ckpt_open_bed(hid_t file, const char *path, const sim *s, uint64_t hash, int *rc, char *err,
+                    size_t errlen)
+{
+    return open_ckpt(file, path, s, 1, hash, rc, err, errlen);
 }
 
 /* Every cell list well formed, each slot in exactly the list of its cell. */
@@ -526,6 +553,8 @@ static const char *check_clock(const image *im, int64_t frames, double t_start)
 static void restore(const ckpt *c, sim *s)
 {
     const image *im = &c->im;
+    if (!c->bed) /* a driven state: in the run's drive and grid (common_bed = 2) */
+        sim_take_run_drive(s);
     double *times = (double *)s->scratch; /* >= n doubles (sim.c's scratch_offset) */
     for (size_t i = 0; i < s->n; i++) {
         const double *r = im->greal + i * GREAL;
@@ -575,6 +604,8 @@ int ckpt_read(ckpt *c, const char *path, sim *s, int64_t frames, char *err, size
     const char *why = sum != image_sum(c, &c->im)
                           ? "clock_int: checksum mismatch (a torn or edited slot)"
                           : check_clock(&c->im, frames, drive_start(s->dr));
+    if (!why && c->bed && (c->im.creal[0] != drive_start(s->dr) || c->im.cint[1] != 0))
+        why = "clock_real: a bed's clock must be the end of settling, with no frame";
     if (!why)
         why = check_grains(c, c->im.creal[0]);
     if (!why)

@@ -49,6 +49,17 @@ int ckpt_write(ckpt *c, const sim *s, int64_t frames, char *err, size_t errlen);
 int ckpt_read(ckpt *c, const char *path, sim *s, int64_t frames, char *err, size_t errlen);
 void ckpt_close(ckpt *c);
 
+/* A bed (engine/bed.h): the state of a sim at the end of settling, as it
+ * stands ([run] common_bed = 2: in its settling grid), in /checkpoint with
+ * one slot, slot0 (frames = 0), and `hash` (bed_hash: the bed keys only)
+ * as its scene_hash. ckpt_write and ckpt_read with frames = 0; the reading
+ * also checks that the clock is the end of settling and no frame was
+ * made. The file is written whole before it gets its name (outfile), so
+ * one slot is enough. */
+ckpt *ckpt_create_bed(hid_t file, const sim *s, uint64_t hash, char *err, size_t errlen);
+ckpt *ckpt_open_bed(hid_t file, const char *path, const sim *s, uint64_t hash, int *rc, char *err,
+                    size_t errlen);
+
 /* FNV-1a of every scene key's value as text (scene_get_text): two scenes
  * with the same hash run the same physics. */
 uint64_t ckpt_scene_hash(const scene *sc);

@@ -18,7 +18,8 @@ struct drive {
     int still; /* no plate motion at all (hard-sphere mode) */
 };
 
-drive *drive_create(const scene *s, char *err, size_t errlen)
+/* still = 1: every cycle still (drive_create_still). */
+static drive *create(const scene *s, int still, char *err, size_t errlen)
 {
     drive *d = calloc(1, sizeof *d);
     if (!d) {
@@ -52,7 +53,7 @@ drive *drive_create(const scene *s, char *err, size_t errlen)
          * k - settle (a non-integer settle count rounds the start up to a
          * zero crossing). */
         double kk = (double)k - ceil(s->settle_cycles);
-        double g = kk < 0 ? 0.0 : scene_gamma_at_cycle(s, kk);
+        double g = kk < 0 || still ? 0.0 : scene_gamma_at_cycle(s, kk);
         d->gam[k] = g;
         d->amp[k] = g / (d->omega * d->omega); /* A = Gamma g / omega^2, g = 1 */
         gmax = fmax(gmax, g);
@@ -75,6 +76,13 @@ drive *drive_create(const scene *s, char *err, size_t errlen)
     d->amax_acc = gmax;
     d->zmin = -gmax / (d->omega * d->omega);
     return d;
+}
+
+drive *drive_create(const scene *s, char *err, size_t errlen) { return create(s, 0, err, errlen); }
+
+drive *drive_create_still(const scene *s, char *err, size_t errlen)
+{
+    return create(s, 1, err, errlen);
 }
 
 void drive_destroy(drive *d)

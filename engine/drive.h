@@ -12,6 +12,10 @@
 typedef struct drive drive;
 
 drive *drive_create(const scene *s, char *err, size_t errlen);
+/* The drive of settling alone ([run] common_bed = 2): the scene's period,
+ * start and end, and a still plate in every cycle, so that nothing that
+ * uses it depends on the Gamma or protocol that follows. */
+drive *drive_create_still(const scene *s, char *err, size_t errlen);
 void drive_destroy(drive *d);
 
 double drive_omega(const drive *d);

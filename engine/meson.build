@@ -1,7 +1,7 @@
 # The simulation library: no GL, no video here (DESIGN.md section 1).
 engine_src = files(
   'scene.c', 'drive.c', 'rng.c', 'collide.c', 'predict.c', 'grid.c',
-  'calendar.c', 'frame.c', 'sim.c', 'sim_predict.c', 'checkpoint.c', 'audit.c', 'h5store.c', 'h5attr.c', 'h5read.c', 'outfile.c',
+  'calendar.c', 'frame.c', 'sim.c', 'sim_predict.c', 'checkpoint.c', 'audit.c', 'bed.c', 'h5store.c', 'h5attr.c', 'h5read.c', 'outfile.c',
 )
 # The view fields, the inelastic ball, and the small shared modules: the
 # formulas used twice (phys), error lines (errmsg), the clock (wallclock).

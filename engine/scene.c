@@ -110,10 +110,12 @@ static const keydef KEYS[] = {
      "drive cycles to simulate after settling (hardsphere: time units)"},
     {"run", "settle_cycles", K_REAL, OFF(settle_cycles), 0, 1e6, 0, "1", NULL,
      "cycles on a still plate before driving starts (not stored)"},
-    {"run", "common_bed", K_INT, OFF(common_bed), 0, 1, 0, "0", NULL,
+    {"run", "common_bed", K_INT, OFF(common_bed), 0, 2, 0, "0", NULL,
      "1: the bed settled on the still plate is the same whatever drive follows (a Gamma scan "
-     "starts every Gamma from one bed; docs/FIDELITY.md); 0: the settling sees the coming "
-     "stroke through its cell grid and search bounds, as earlier runs"},
+     "starts every Gamma from one bed; docs/FIDELITY.md); 2: and so is the engine's whole state "
+     "when the drive starts (every next event predicted then): a bed saved by gransim --save-bed "
+     "starts any drive bit for bit as its own settling would (docs/SWEEP.md); 0: the settling "
+     "sees the coming stroke through its cell grid and search bounds, as earlier runs"},
 
     {"output", "file", K_STR, OFF(file), 0, 0, 0, "sim.h5", NULL,
      "output file (gransim -o overrides)"},

@@ -84,7 +84,7 @@ typedef struct scene {
     /* [run] */
     double cycles;        /* drive cycles to run after settling */
     double settle_cycles; /* cycles on a still plate before driving */
-    int common_bed;       /* settled bed independent of the drive (sim.c kink_drive, grid) */
+    int common_bed;       /* bed independent of the drive (sim.c kink_drive, grid); 2: all state */
 
     /* [output] */
     char file[SCENE_STR];

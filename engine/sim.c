@@ -510,27 +510,14 @@ static void rebuild(sim *s)
         sim_predict(s, (int)i);
 }
 
-sim *sim_create(const scene *sc, char *err, size_t errlen)
+/* The cell grid of the scene, its plate reaching down to zlo (the drive's
+ * zmin); sets the periodic lengths L. */
+static grid *make_grid(sim *s, double zlo, char *err, size_t errlen)
 {
-    sim *s = calloc(1, sizeof *s);
-    if (!s) {
-        snprintf(err, errlen, "out of memory");
-        return NULL;
-    }
-    s->sc = *sc;
-    s->n = (size_t)scene_particle_count(sc);
-    s->dr = drive_create(sc, err, errlen);
-    if (!s->dr)
-        goto fail;
-    int hs = sc->geometry == SCENE_HARDSPHERE;
-    s->g = hs ? 0.0 : 1.0;
-    s->has_plate = !hs;
-    s->cylinder = sc->geometry == SCENE_CYLINDER;
-    s->M_ride = s->g + drive_amax(s->dr);
-    s->ropt = (pred_root_opts){.M = s->M_ride, .tol = sc->root_tol, .max_iter = 100000};
+    const scene *sc = &s->sc;
     double lo[3], len[3];
     int per[3] = {0, 0, 0}, act[3] = {1, sc->dimension == 3, 1};
-    if (hs) {
+    if (!s->has_plate) {
         double Lc = cbrt((double)s->n * M_PI / 6.0 / sc->packing);
         for (int d = 0; d < 3; d++) {
             lo[d] = 0.0;
@@ -544,7 +531,6 @@ sim *sim_create(const scene *sc, char *err, size_t errlen)
          * (the plate's reach, -zmin) are added whole, so the faces a settling
          * bed meets, and with them the settled bed, do not depend on the Gamma
          * that follows. Else (as earlier runs) the grid starts at -zmin. */
-        double zlo = drive_zmin(s->dr);
         if (sc->common_bed) {
             double below = ceil(-zlo / CELL_Z),
                    above = ceil((-zlo + 3.0 * sc->depth + 10.0) / CELL_Z);
@@ -568,10 +554,40 @@ sim *sim_create(const scene *sc, char *err, size_t errlen)
             s->L[1] = sc->dimension == 3 ? sc->ly : 0.0;
         }
     }
-    s->gr =
-        grid_create(s->n, lo, len, per, act, sc->common_bed ? CELL_Z : GRID_CELL_MIN, err, errlen);
+    return grid_create(s->n, lo, len, per, act, sc->common_bed ? CELL_Z : GRID_CELL_MIN, err,
+                       errlen);
+}
+
+sim *sim_create(const scene *sc, char *err, size_t errlen)
+{
+    sim *s = calloc(1, sizeof *s);
+    if (!s) {
+        snprintf(err, errlen, "out of memory");
+        return NULL;
+    }
+    s->sc = *sc;
+    s->n = (size_t)scene_particle_count(sc);
+    int hs = sc->geometry == SCENE_HARDSPHERE;
+    /* common_bed = 2: settling on the still plate of drive_create_still in
+     * a grid for it alone; the run's drive and grid wait (sim_begin_drive) */
+    int still = sc->common_bed == 2 && !hs;
+    s->dr = still ? drive_create_still(sc, err, errlen) : drive_create(sc, err, errlen);
+    if (!s->dr)
+        goto fail;
+    s->g = hs ? 0.0 : 1.0;
+    s->has_plate = !hs;
+    s->cylinder = sc->geometry == SCENE_CYLINDER;
+    s->M_ride = s->g + drive_amax(s->dr);
+    s->ropt = (pred_root_opts){.M = s->M_ride, .tol = sc->root_tol, .max_iter = 100000};
+    s->gr = make_grid(s, hs ? 0.0 : drive_zmin(s->dr), err, errlen);
     if (!s->gr)
         goto fail;
+    if (still) {
+        s->dr_run = drive_create(sc, err, errlen);
+        s->gr_run = s->dr_run ? make_grid(s, drive_zmin(s->dr_run), err, errlen) : NULL;
+        if (!s->gr_run)
+            goto fail;
+    }
     s->cal = cal_create(s->n);
     s->p = aligned_alloc(64, ((s->n * sizeof *s->p + 63) / 64) * 64);
     s->cold = calloc(s->n, sizeof *s->cold);
@@ -615,6 +631,8 @@ void sim_destroy(sim *s)
         return;
     drive_destroy(s->dr);
     grid_destroy(s->gr);
+    drive_destroy(s->dr_run);
+    grid_destroy(s->gr_run);
     cal_destroy(s->cal);
     free(s->p);
     free(s->cold);
@@ -648,6 +666,60 @@ int sim_set_state(sim *s, const double *pos, const double *vel, const double *an
     }
     rebuild(s);
     return sim_check(s, err, errlen);
+}
+
+/* ---------- the drive's start under common_bed = 2 ---------- */
+
+void sim_take_run_drive(sim *s)
+{
+    if (!s->dr_run)
+        return;
+    drive_destroy(s->dr);
+    grid_destroy(s->gr);
+    s->dr = s->dr_run;
+    s->gr = s->gr_run;
+    s->dr_run = NULL;
+    s->gr_run = NULL;
+    s->M_ride = s->g + drive_amax(s->dr);
+    s->ropt.M = s->M_ride;
+}
+
+void sim_begin_drive(sim *s)
+{
+    if (!s->dr_run)
+        return;
+    /* Both grids have faces at whole multiples of CELL_Z from z = 0 (x and
+     * y alike): a cell of the still grid is the run grid's `shift` rows up,
+     * but for its top row, which reaches up to +inf: there the run grid,
+     * taller for the stroke, may hold more rows. */
+    const grid *old = s->gr, *g = s->gr_run;
+    int shift = (int)lround((old->lo[2] - g->lo[2]) / CELL_Z);
+    int *cellof = (int *)s->scratch;
+    for (size_t i = 0; i < s->n; i++) {
+        sync(s, (int)i);
+        int c[3], cr[3];
+        grid_coords(old, old->cell[i], c);
+        int top = c[2] == old->nc[2] - 1;
+        c[2] += shift;
+        if (top) {
+            double r[3], v[3];
+            pos_at(s, &s->p[i], s->now, r, v);
+            grid_locate(g, r, cr);
+            c[2] = cr[2] > c[2] ? cr[2] : c[2];
+        }
+        cellof[i] = grid_index(g, c);
+    }
+    sim_take_run_drive(s);
+    for (size_t i = s->n; i-- > 0;) /* each cell's list in slot order */
+        grid_insert(s->gr, (int)i, cellof[i]);
+    for (size_t i = 0; i < s->n; i++) {
+        if (s->p[i].state == ST_RIDE)
+            s->cold[i].toff = drive_takeoff(s->dr, s->now);
+        s->ev[i] = (event){HUGE_VAL, EV_NONE, -1, 0, 0, 0};
+        cal_set(s->cal, (int)i, HUGE_VAL);
+    }
+    for (size_t i = 0; i < s->n; i++)
+        sim_predict(s, (int)i);
 }
 
 /* ---------- the run ---------- */
@@ -773,7 +845,25 @@ static int run_until(sim *s, double t, runctl *rc, char *err, size_t errlen)
 
 int sim_advance(sim *s, double t, char *err, size_t errlen)
 {
+    if (s->dr_run && t >= drive_start(s->dr)) { /* common_bed = 2: the drive starts on the way */
+        if (run_until(s, drive_start(s->dr), NULL, err, errlen))
+            return 1;
+        sim_begin_drive(s);
+    }
     return run_until(s, t, NULL, err, errlen);
+}
+
+int sim_settle(sim *s, sim_progress_fn prog, void *puser, char *err, size_t errlen)
+{
+    double t0 = drive_start(s->dr);
+    runctl rc = {prog, puser, s->now, t0, now_wall()};
+    if (s->frame_index > 0) /* restored from a checkpoint: settled long ago */
+        return 0;
+    if (run_until(s, t0, &rc, err, errlen))
+        return 1;
+    if (prog)
+        prog(puser, 1.0, 0.0, &s->cnt);
+    return 0;
 }
 
 static void fill_frame(sim *s, double t, sim_frame *fr)
@@ -822,6 +912,7 @@ int sim_run(sim *s, sim_frame_fn frame, void *fuser, sim_progress_fn prog, void 
         rc.t_begin = 0.0;
     if (!resumed && run_until(s, t0, &rc, err, errlen))
         return 1;
+    sim_begin_drive(s); /* common_bed = 2 (nothing else): the run's drive from here */
     double dtf = T / sc->frames_per_cycle;
     for (int64_t k = s->frame_index;; k++) {
         double tf = t0 + sc->phase * T + (double)k * dtf;
@@ -846,95 +937,7 @@ int sim_run(sim *s, sim_frame_fn frame, void *fuser, sim_progress_fn prog, void 
 
 /* ---------- checks and read access ---------- */
 
-int sim_check(sim *s, char *err, size_t errlen)
-{
-    const double tol = 1e-9;
-    if (cal_check(s->cal)) {
-        snprintf(err, errlen, "invariant: calendar heap order broken at t = %.17g", s->now);
-        return 1;
-    }
-    for (size_t i = 0; i < s->n; i++) {
-        double r[3], v[3];
-        const grain *q = &s->p[i];
-        pos_at(s, q, s->now, r, v);
-        if (!(cal_time(s->cal, (int)i) >= s->now)) {
-            snprintf(err, errlen, "invariant: grain %zu has an event in the past (%.17g < %.17g)",
-                     i, cal_time(s->cal, (int)i), s->now);
-            return 1;
-        }
-        for (int d = 0; d < 3; d++)
-            if (!isfinite(r[d]) || !isfinite(v[d])) {
-                snprintf(err, errlen, "invariant: grain %zu has a non-finite state", i);
-                return 1;
-            }
-        if (s->has_plate && r[2] < drive_z(s->dr, s->now) + A_RAD - tol) {
-            snprintf(err, errlen, "invariant: grain %zu is %.3g below the plate at t = %.17g", i,
-                     drive_z(s->dr, s->now) + A_RAD - r[2], s->now);
-            return 1;
-        }
-        if (s->cylinder && hypot(r[0], r[1]) > s->Rc + tol) {
-            snprintf(err, errlen, "invariant: grain %zu is outside the side wall by %.3g", i,
-                     hypot(r[0], r[1]) - s->Rc);
-            return 1;
-        }
-        int c[3];
-        grid_coords(s->gr, s->gr->cell[i], c);
-        for (int d = 0; d < 3; d++) {
-            double lo, hi;
-            grid_bounds(s->gr, c[d], d, &lo, &hi);
-            if (r[d] < lo - tol || r[d] > hi + tol) {
-                snprintf(err, errlen,
-                         "invariant: grain %zu at %g is outside its cell [%g, %g] "
-                         "along axis %d",
-                         i, r[d], lo, hi, d);
-                return 1;
-            }
-        }
-        int j;
-        double ov = sim_deepest_overlap(s, i, r, &j);
-        if (ov > tol) {
-            snprintf(err, errlen, "invariant: grains %zu and %d overlap by %.3g sigma at t = %.17g",
-                     i, j, ov, s->now);
-            return 1;
-        }
-    }
-    return 0;
-}
-
 size_t sim_count(const sim *s) { return s->n; }
 double sim_time(const sim *s) { return s->now; }
 double sim_drive_start(const sim *s) { return drive_start(s->dr); }
 const sim_counters *sim_get_counters(const sim *s) { return &s->cnt; }
-
-void sim_state(const sim *s, double *pos, double *vel, double *angvel)
-{
-    for (size_t i = 0; i < s->n; i++) {
-        double r[3], v[3];
-        pos_at(s, &s->p[i], s->now, r, v);
-        size_t o = 3 * (size_t)s->id[i];
-        for (int d = 0; d < 3; d++) {
-            if (pos)
-                pos[o + d] = r[d];
-            if (vel)
-                vel[o + d] = v[d];
-            if (angvel)
-                angvel[o + d] = s->cold[i].w[d];
-        }
-    }
-}
-
-void sim_energy(const sim *s, double *kin, double *rot, double *pot)
-{
-    double k = 0, w = 0, u = 0;
-    for (size_t i = 0; i < s->n; i++) {
-        double r[3], v[3];
-        pos_at(s, &s->p[i], s->now, r, v);
-        k += 0.5 * COL_MASS * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-        const double *om = s->cold[i].w;
-        w += 0.5 * COL_INERTIA * (om[0] * om[0] + om[1] * om[1] + om[2] * om[2]);
-        u += COL_MASS * s->g * r[2];
-    }
-    *kin = k;
-    *rot = w;
-    *pot = u;
-}

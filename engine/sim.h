@@ -28,9 +28,18 @@ sim *sim_create(const scene *sc, char *err, size_t errlen);
 void sim_destroy(sim *s);
 
 /* Settle, then drive for sc->cycles, calling `frame` at every output time.
- * Returns 0, or 1 with err filled. */
+ * A settled sim (sim_settle, or a bed read back: engine/bed.h) is not
+ * settled again. Returns 0, or 1 with err filled. */
 int sim_run(sim *s, sim_frame_fn frame, void *fuser, sim_progress_fn prog, void *puser, char *err,
             size_t errlen);
+
+/* Settle only: run to the end of settling (the drive's start, engine time
+ * sim_drive_start) and stop there; sim_run carries on from that state. With
+ * [run] common_bed = 2 the state then depends on nothing of the drive (not
+ * its Gamma, protocol or length): gransim --save-bed keeps it, and any
+ * drive starts from it bit for bit as from its own settling. prog as for
+ * sim_run (the fraction of the settling). 0, or 1 with err. */
+int sim_settle(sim *s, sim_progress_fn prog, void *puser, char *err, size_t errlen);
 
 /* Advance to absolute engine time t (events up to t are executed). */
 int sim_advance(sim *s, double t, char *err, size_t errlen);

@@ -16,6 +16,10 @@
  *    is part of the state (checkpoint.c stores it).
  *  - frame_index counts the frames handed out; sim_run() starts its frame
  *    loop there, so a restored sim (frame_index > 0) carries on.
+ *  - [run] common_bed = 2: up to the drive's start the sim runs on the
+ *    still plate of drive_create_still in a grid of its own (dr, gr), so
+ *    that its whole state then depends on nothing of the drive; the run's
+ *    drive and grid wait in dr_run, gr_run until sim_begin_drive.
  */
 #ifndef GS_SIM_IMPL_H
 #define GS_SIM_IMPL_H
@@ -100,6 +104,11 @@ struct sim {
     sim_counters cnt;
     float *fpos, *fvel, *fang;
     int64_t frame_index;
+    /* [run] common_bed = 2: while dr and gr are settling's still plate and
+     * its grid, the run's drive and grid (sim_begin_drive); NULL after, and
+     * in every other run */
+    drive *dr_run;
+    grid *gr_run;
 };
 
 /* The state of grain q at time t (its lazy state advanced: a parabola, or
@@ -130,6 +139,15 @@ static inline void min_image(const sim *s, double dr[3])
 
 /* Grain i's next event into the calendar (sim_predict.c); i synced. */
 void sim_predict(sim *s, int i);
+
+/* common_bed = 2, at the drive's start (sim.c): every grain synced, the
+ * run's drive and grid take over (each grain in the run grid's cell at the
+ * same place), riders get their take-off time, and every grain's next event
+ * is predicted anew, in slot order. Nothing when the run's drive is on. */
+void sim_begin_drive(sim *s);
+/* The run's drive and grid take over, and nothing else: the checkpoint of
+ * a driven state, read back into a sim made by sim_create, sets the rest. */
+void sim_take_run_drive(sim *s);
 
 /* The deepest overlap 1 - d (sigma) of grain i at r with a neighbour of
  * higher slot, and that neighbour (-1, -inf when none): audit.c, for

@@ -5,6 +5,7 @@ engine_tests = {
   'collide' : 60,
   'predict' : 120,
   'sim' : 300,
+  'bed' : 120,
 }
 foreach name, timeout : engine_tests
   exe = executable('test_' + name, 'test_' + name + '.c',
