@@ -205,6 +205,23 @@ static int read_keys(hid_t g, char (*lines)[LINE_MAX_LEN])
     return ok ? (int)n : -1;
 }
 
+/* A key's value as the message shows it: a number in its shortest form
+ * that reads back the same (at most 17 digits), anything else as it is. */
+static void shown(const char *v, char *out, size_t len)
+{
+    char *end;
+    double x = strtod(v, &end);
+    if (end == v || *end) {
+        snprintf(out, len, "%.80s", v);
+        return;
+    }
+    for (int p = 1; p <= 17; p++) {
+        snprintf(out, len, "%.*g", p, x);
+        if (strtod(out, NULL) == x)
+            return;
+    }
+}
+
 /* Every bed key of sc against the file's lines: 0, or 2 with the first
  * that differs or is missing. */
 static int check_keys(const char *path, const scene *sc, char (*lines)[LINE_MAX_LEN], int n,
@@ -226,10 +243,13 @@ static int check_keys(const char *path, const scene *sc, char (*lines)[LINE_MAX_
         if (strcmp(lines[k] + nl, want + nl)) {
             scene_key sk;
             scene_key_get(i, &sk);
+            char a[96], b[96];
+            shown(lines[k] + nl, a, sizeof a);
+            shown(want + nl, b, sizeof b);
             snprintf(err, errlen,
-                     "%s: [%s] %s: the bed's is %.80s, the scene's %.80s (a bed serves only "
-                     "scenes with its bed keys; docs/SWEEP.md)",
-                     path, sk.section, sk.key, lines[k] + nl, want + nl);
+                     "%s: [%s] %s: the bed's is %s, the scene's %s (a bed serves only scenes "
+                     "with its bed keys; docs/SWEEP.md)",
+                     path, sk.section, sk.key, a, b);
             return 2;
         }
     }

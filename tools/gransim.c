@@ -4,6 +4,9 @@
  *   gransim [SCENE] [--set section.key=value]... --check   (validate only)
  *   gransim [SCENE] --movie movie.mp4 [--view V | --layout V1,V2] [--size WxH]
  *           [--fps N] [--crf N] [--range LO:HI]...     (in-situ: no sim.h5 unless -o)
+ *   gransim [SCENE] --save-bed BED.h5     ([run] common_bed = 2: settle, save, stop)
+ *   gransim [SCENE] --bed BED.h5 [...]    (the drive from that bed, as from its own
+ *                                          settling, bit for bit; engine/bed.h)
  *
  * The store holds what the scene's [output] store and views ask for: the
  * particle series of `store`, and for each view only its fields (computed
@@ -19,6 +22,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "bed.h"
 #include "checkpoint.h"
 #include "fields.h"
 #include "cli.h"
@@ -60,6 +64,9 @@ typedef struct opts {
     int nset;
     int force, quiet, check;
     const char *resume;    /* --resume FILE: continue a cut-short run */
+    const char *save_bed;  /* --save-bed BED: settle, save the bed, stop */
+    const char *bed;       /* --bed BED: start the drive from a saved bed */
+    int bed_keys;          /* --bed-keys: print the scene's bed keys */
     double progress_every; /* plain progress lines: at most one per this many s */
     /* in-situ movie */
     const char *movie;
@@ -84,10 +91,10 @@ static void usage(FILE *f)
           "  --set S.K=V         override a scene key, e.g. --set drive.gamma=6.5\n"
           "  --force             overwrite an existing output file or movie\n"
           "  --quiet             no progress and no summary\n"
-          "  --progress-every S  no terminal: a progress line every 5 % of the run, at\n"
-          "                      most one per S seconds (default 60)\n"
+          "  --progress-every S  no terminal: 5 % progress lines, one per S s at most (60)\n"
           "  --check             validate the scene and options, write nothing, exit 0\n"
           "  --resume FILE       continue the run killed while writing FILE (or FILE.part)\n"
+          "  --save-bed B, --bed B  settle and save the bed B, or run from it (SWEEP.md)\n"
           "  --movie FILE.mp4    render a movie while the run simulates (no sim.h5 unless\n"
           "                      -o); --view, --layout, --size, --fps, --crf, --range,\n"
           "                      --no-axes as granrender's (docs/RENDER.md)\n"
@@ -225,7 +232,10 @@ enum {
     O_FORCE,
     O_CHECK,
     O_MOVIE,
-    O_RESUME
+    O_RESUME,
+    O_SAVEBED,
+    O_BED,
+    O_BEDKEYS
 };
 static const struct option longopts[] = {
     {"help", no_argument, NULL, O_HELP},
@@ -246,6 +256,9 @@ static const struct option longopts[] = {
     {"crf", required_argument, NULL, O_MOVIE},
     {"range", required_argument, NULL, O_MOVIE},
     {"resume", required_argument, NULL, O_RESUME},
+    {"save-bed", required_argument, NULL, O_SAVEBED},
+    {"bed", required_argument, NULL, O_BED},
+    {"bed-keys", no_argument, NULL, O_BEDKEYS},
     {NULL, 0, NULL, 0},
 };
 
@@ -260,6 +273,8 @@ static int missing_value(int c, const char *typed)
         fprintf(stderr, "gransim: --set needs section.key=value\n");
     else if (c == O_RESUME)
         fprintf(stderr, "gransim: --resume needs the run's file (sim.h5 or sim.h5.PID-K.part)\n");
+    else if (c == O_SAVEBED || c == O_BED)
+        fprintf(stderr, "gransim: %s needs the bed's file (e.g. bed.h5)\n", typed);
     else
         fprintf(stderr, "gransim: %s needs a value\n", typed);
     return 2;
@@ -284,6 +299,9 @@ static int take_option(opts *o, int c, const char *name, const char *v)
     }
     case O_OUT: o->out = v; return 0;
     case O_RESUME: o->resume = v; return 0;
+    case O_SAVEBED: o->save_bed = v; return 0;
+    case O_BED: o->bed = v; return 0;
+    case O_BEDKEYS: o->bed_keys = 1; return 0;
     case O_SET:
         if (o->nset == MAX_SETS) {
             fprintf(stderr, "gransim: more than %d --set options\n", MAX_SETS);
@@ -321,9 +339,16 @@ static int parse_args(int argc, char **argv, opts *o)
         fprintf(stderr, "gransim: one scene file only (got %s and %s)\n", o->scene, argv[optind]);
         return 2;
     }
-    if (o->resume && (o->scene || o->out || o->nset || o->force || o->check || o->movie)) {
-        fprintf(stderr, "gransim: --resume takes no SCENE, -o, --set, --force, --check or --movie "
-                        "(the run's scene and name are in its file)\n");
+    if (o->resume && (o->scene || o->out || o->nset || o->force || o->check || o->movie ||
+                      o->save_bed || o->bed || o->bed_keys)) {
+        fprintf(stderr, "gransim: --resume takes no SCENE, -o, --set, --force, --check, --movie, "
+                        "--save-bed, --bed or --bed-keys (the run's scene, name and state are in "
+                        "its file)\n");
+        return 2;
+    }
+    if (o->save_bed && (o->out || o->movie || o->bed)) {
+        fprintf(stderr, "gransim: --save-bed writes the bed alone: no -o, --movie or --bed (run "
+                        "from the bed with --bed)\n");
         return 2;
     }
     return check_movie_args(o);
@@ -374,6 +399,8 @@ typedef struct runstate {
     progress *bar;
     double cycles;
     double wall0;
+    double settle; /* cycles settled by this process: 0 from a bed (--bed) */
+    uint64_t col0; /* collisions before it started (a bed's settling) */
 } runstate;
 
 #ifdef GS_HAVE_RENDER
@@ -537,7 +564,8 @@ static void bytes_summary(const h5s *h, const scene *sc, size_t n, char *out, si
 static void summary(const runstate *rs, const scene *sc, const char *out, size_t n,
                     const sim_counters *c, double cpu, int64_t frames)
 {
-    uint64_t col = c->pair + c->plate + c->wall;
+    uint64_t col = c->pair + c->plate + c->wall - rs->col0; /* this process's */
+    double cyc = sc->cycles + rs->settle;
     char bytes[320] = "", movie[160] = "";
     if (rs->store)
         bytes_summary(rs->store, sc, n, bytes, sizeof bytes);
@@ -557,8 +585,7 @@ static void summary(const runstate *rs, const scene *sc, const char *out, size_t
             "(%.3g per grain per cycle), %.3g collisions per CPU-second, %.3g CPU-s per cycle; "
             "rest rule %llu, TC elastic %llu%s\n",
             out, n, sc->cycles, (long long)frames, (unsigned long long)col,
-            (double)col / (double)n / (sc->cycles + sc->settle_cycles),
-            cpu > 0 ? (double)col / cpu : 0.0, cpu / (sc->cycles + sc->settle_cycles),
+            (double)col / (double)n / cyc, cpu > 0 ? (double)col / cpu : 0.0, cpu / cyc,
             (unsigned long long)c->rest, (unsigned long long)c->tc_elastic, movie);
     fprintf(stderr, "gransim: %s: %s\n", out, bytes);
     if (rs->vs.dropped_max)
@@ -714,7 +741,7 @@ static int resume(const opts *o)
     sim *s = rc ? NULL : sim_create(&sc, err, sizeof err);
     if (!rc && !s)
         rc = 2;
-    runstate rs = {.cycles = sc.cycles, .wall0 = wallclock_s()};
+    runstate rs = {.cycles = sc.cycles, .wall0 = wallclock_s(), .settle = sc.settle_cycles};
     outfile *old = NULL;
     if (!rc && (rc = resume_open(&rs, s, &sc, file, path, ri.frames, &old, err, sizeof err)))
         finish(&rs, 0, NULL, NULL, 0);
@@ -728,6 +755,70 @@ static int resume(const opts *o)
     free(file);
     free(path);
     return rc;
+}
+
+static void on_settle(void *user, double done, double cycles, const sim_counters *c)
+{
+    (void)cycles;
+    (void)c;
+    progress_update(user, done, "settling the bed");
+}
+
+/* gransim SCENE --save-bed BED: settle, write the bed (engine/bed.h), stop. */
+static int save_bed(const opts *o, const scene *sc)
+{
+    char err[1024];
+    int rc = bed_allowed(sc, "--save-bed", err, sizeof err);
+    if (!rc && !o->check && !o->force && access(o->save_bed, F_OK) == 0) {
+        snprintf(err, sizeof err, "%s exists; choose another --save-bed or pass --force",
+                 o->save_bed);
+        rc = 2;
+    }
+    if (!rc && !o->check)
+        rc = outfile_check(o->save_bed, o->force, err, sizeof err);
+    sim *s = rc ? NULL : sim_create(sc, err, sizeof err);
+    if (!rc && !s)
+        rc = 2;
+    if (rc || o->check) {
+        if (rc)
+            fprintf(stderr, "gransim: %s\n", err);
+        sim_destroy(s);
+        return rc;
+    }
+    progress *bar = progress_create("gransim", o->quiet, o->progress_every);
+    clock_t c0 = clock();
+    rc = sim_settle(s, on_settle, bar, err, sizeof err);
+    double cpu = (double)(clock() - c0) / CLOCKS_PER_SEC;
+    progress_destroy(bar);
+    if (!rc)
+        rc = bed_save(o->save_bed, o->force, s, sc, err, sizeof err);
+    if (rc) {
+        fprintf(stderr, "gransim: %s\n", err);
+    } else if (!o->quiet) {
+        const sim_counters *c = sim_get_counters(s);
+        fprintf(stderr,
+                "gransim: %s: a bed of %zu grains, settled over %g cycles in %.3g CPU-s (%llu "
+                "collisions); run from it with --bed %s\n",
+                o->save_bed, sim_count(s), sc->settle_cycles, cpu,
+                (unsigned long long)(c->pair + c->plate + c->wall), o->save_bed);
+    }
+    sim_destroy(s);
+    return rc;
+}
+
+/* gransim SCENE --bed-keys: the keys a bed is made for, with their values
+ * (gransweep --reuse-bed names its beds by them). */
+static int print_bed_keys(const scene *sc)
+{
+    char err[1024];
+    if (bed_allowed(sc, "--bed-keys", err, sizeof err)) {
+        fprintf(stderr, "gransim: %s\n", err);
+        return 2;
+    }
+    static char text[SCENE_MAX_KEYS * (2 * SCENE_STR + 64)];
+    bed_keys_text(sc, text, sizeof text);
+    fputs(text, stdout);
+    return 0;
 }
 
 int main(int argc, char **argv)
@@ -754,6 +845,10 @@ int main(int argc, char **argv)
         fprintf(stderr, "gransim: %s\n", err);
         return 2;
     }
+    if (o.bed_keys)
+        return print_bed_keys(&sc);
+    if (o.save_bed)
+        return save_bed(&o, &sc);
     /* In-situ: a movie needs no store; sim.h5 is written only when asked (-o). */
     const char *out = o.out ? o.out : o.movie ? NULL : sc.file;
     if (!o.check && ((out && outfile_check(out, o.force, err, sizeof err)) ||
@@ -766,11 +861,21 @@ int main(int argc, char **argv)
         fprintf(stderr, "gransim: %s\n", err);
         return 2;
     }
+    /* --bed: the settled state, read back and checked (engine/bed.h) */
+    if (o.bed && (rc = bed_load(o.bed, s, &sc, err, sizeof err))) {
+        fprintf(stderr, "gransim: %s\n", err);
+        sim_destroy(s);
+        return rc;
+    }
     if (o.check) { /* gransweep validates every point this way before running any */
         sim_destroy(s);
         return 0;
     }
-    runstate rs = {.cycles = sc.cycles, .wall0 = wallclock_s()};
+    const sim_counters *c0 = sim_get_counters(s);
+    runstate rs = {.cycles = sc.cycles,
+                   .wall0 = wallclock_s(),
+                   .settle = o.bed ? 0.0 : sc.settle_cycles,
+                   .col0 = c0->pair + c0->plate + c0->wall};
     rc = out ? runstore_open(&rs.store, &rs.vs, &sc, out, o.force, sim_count(s), err, sizeof err)
              : 0;
     if (!rc && rs.store)

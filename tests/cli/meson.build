@@ -83,3 +83,15 @@ test('scenes-cli', find_program('test_scenes.sh'), args : [gransim_exe],
 test('resume-cli', find_program('test_resume.sh'),
   args : [gransim_exe, meson.project_source_root() / 'assets' / 'scenes'],
   depends : [gransim_exe], suite : ['cli', 'reliability'], timeout : 180, is_parallel : false)
+
+# gransim --save-bed / --bed ([run] common_bed = 2): a run from a bed saved
+# under another Gamma is h5diff-identical to the run that settled itself
+# (also killed and resumed); the refusals of beds for other bed keys, damaged
+# or foreign files; gransweep --reuse-bed against the same sweep without it
+# (about 20 CPU-s).
+if is_variable('granstat_exe')
+  test('bed-cli', find_program('test_bed.sh'),
+    args : [meson.project_source_root(), meson.project_build_root()],
+    depends : [gransim_exe, granstat_exe],
+    suite : ['cli', 'reliability'], timeout : 180, is_parallel : false)
+endif
