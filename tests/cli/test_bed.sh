@@ -14,6 +14,9 @@
 #    a grain moved out of the box with the checksum made to match (the
 #    engine's check), a bad keys attribute, and options that do not go
 #    together;
+#  - gransweep --reuse-bed on 2 Gammas x 2 seeds saves one bed per seed and
+#    gives sim.h5 files identical to the same sweep without it; a scene
+#    without common_bed = 2 is refused before any folder is made.
 # About 20 CPU-s (45 s of wall time on two loaded cores).
 #
 # usage: test_bed.sh SOURCE_ROOT BUILD_DIR
@@ -170,6 +173,31 @@ for name in ["grain_real", "grain_int", "event_real", "event_int", "cell_head", 
     for x in w.reshape(-1).view(np.uint64):
         h = ((h ^ int(x)) * 0x100000001b3) & 0xFFFFFFFFFFFFFFFF
 cint[7] = np.array([h], dtype=np.uint64).view(np.int64)[0]; s["clock_int"][...] = cint'
+
+# --- gransweep --reuse-bed: one bed per seed, the same files as without
+if command -v parallel > /dev/null && [ -x "$build/tools/granstat" ]; then
+    T0=(--set layer.lx=20 --set layer.depth=4 --set run.cycles=2 --set output.store=positions
+        --set output.views=none)
+    T=("${T0[@]}" --set run.common_bed=2)
+    "$GSW" "$scene" --vary drive.gamma=3.0,7.2 --seeds 2 "${T[@]}" --reuse-bed -o sw1 --jobs 2 > sw1.log 2>&1
+    rc1=$?
+    "$GSW" "$scene" --vary drive.gamma=3.0,7.2 --seeds 2 "${T[@]}" -o sw2 --jobs 2 > sw2.log 2>&1
+    rc2=$?
+    nbeds=$(ls sw1/beds/*.h5 2> /dev/null | wc -l)
+    nsaved=$(grep -c "saved the bed" sw1.log)
+    if [ $rc1 -eq 0 ] && [ $rc2 -eq 0 ] && [ "$nbeds" -eq 2 ] && [ "$nsaved" -eq 2 ]; then
+        ok
+    else
+        bad "gransweep --reuse-bed: rc $rc1/$rc2, $nbeds beds, $nsaved saved: $(tail -3 sw1.log)"
+    fi
+    for p in p001 p002 p003 p004; do same "sweep $p" "sw1/$p/sim.h5" "sw2/$p/sim.h5"; done
+    rm -rf outdir
+    "$GSW" "$scene" --vary drive.gamma=3.0,7.2 "${T0[@]}" --set run.common_bed=1 --reuse-bed \
+        -o outdir --jobs 2 > stdout.txt 2> stderr.txt
+    refused sweep_common_bed $? "--reuse-bed: point p001 (drive.gamma=3.0): gransim: --bed-keys: [run] common_bed = 1" outdir
+else
+    echo "gransweep --reuse-bed not tested: GNU parallel or granstat missing"
+fi
 
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
