@@ -12,42 +12,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "frame.h"
 #include "scene.h"
-
-/* How often each kind of event and each numerical rule fired. Stored with
- * the run (/observables/events/...). */
-typedef struct sim_counters {
-    uint64_t events;     /* all events executed (stale ones excluded) */
-    uint64_t pair;       /* grain-grain collisions */
-    uint64_t plate;      /* grain-plate collisions */
-    uint64_t wall;       /* grain-side wall collisions */
-    uint64_t cell;       /* cell crossings */
-    uint64_t rest;       /* rest rule: a grain started riding the plate */
-    uint64_t takeoff;    /* a riding grain left the plate */
-    uint64_t tc_elastic; /* TC model made a collision elastic */
-    uint64_t stale;      /* invalidated calendar entries skipped */
-    uint64_t root_iters; /* iterations of the guaranteed first-root search */
-    uint64_t wall_slow;  /* side-wall contacts slower than rest_speed, made elastic */
-} sim_counters;
-
-#define SIM_NCOUNTERS 11
-/* Names of the counters in struct order (for storage and reports). */
-extern const char *const sim_counter_names[SIM_NCOUNTERS];
-void sim_counters_array(const sim_counters *c, uint64_t out[SIM_NCOUNTERS]);
-
-typedef struct sim_frame {
-    int64_t index; /* frame number, 0.. */
-    int64_t step;  /* events executed so far (H5MD "step") */
-    double time;   /* since the start of driving, sqrt(sigma/g) */
-    double cycle;  /* time / T */
-    double phase;  /* plate phase in [0,1): z_p = A sin(2 pi phase) */
-    double plate_z, plate_v, gamma;
-    size_t n;
-    const float *pos;    /* [n][3], periodic coordinates wrapped into the box */
-    const float *vel;    /* [n][3] */
-    const float *angvel; /* [n][3] */
-    sim_counters counters;
-} sim_frame;
 
 /* Return 0 to go on, non-zero to stop the run with err filled. */
 typedef int (*sim_frame_fn)(void *user, const sim_frame *fr, char *err, size_t errlen);
@@ -62,9 +28,18 @@ sim *sim_create(const scene *sc, char *err, size_t errlen);
 void sim_destroy(sim *s);
 
 /* Settle, then drive for sc->cycles, calling `frame` at every output time.
- * Returns 0, or 1 with err filled. */
+ * A settled sim (sim_settle, or a bed read back: engine/bed.h) is not
+ * settled again. Returns 0, or 1 with err filled. */
 int sim_run(sim *s, sim_frame_fn frame, void *fuser, sim_progress_fn prog, void *puser, char *err,
             size_t errlen);
+
+/* Settle only: run to the end of settling (the drive's start, engine time
+ * sim_drive_start) and stop there; sim_run carries on from that state. With
+ * [run] common_bed = 2 the state then depends on nothing of the drive (not
+ * its Gamma, protocol or length): gransim --save-bed keeps it, and any
+ * drive starts from it bit for bit as from its own settling. prog as for
+ * sim_run (the fraction of the settling). 0, or 1 with err. */
+int sim_settle(sim *s, sim_progress_fn prog, void *puser, char *err, size_t errlen);
 
 /* Advance to absolute engine time t (events up to t are executed). */
 int sim_advance(sim *s, double t, char *err, size_t errlen);

@@ -4,6 +4,9 @@
  *   gransim [SCENE] [--set section.key=value]... --check   (validate only)
  *   gransim [SCENE] --movie movie.mp4 [--view V | --layout V1,V2] [--size WxH]
  *           [--fps N] [--crf N] [--range LO:HI]...     (in-situ: no sim.h5 unless -o)
+ *   gransim [SCENE] --save-bed BED.h5     ([run] common_bed = 2: settle, save, stop)
+ *   gransim [SCENE] --bed BED.h5 [...]    (the drive from that bed, as from its own
+ *                                          settling, bit for bit; engine/bed.h)
  *
  * The store holds what the scene's [output] store and views ask for: the
  * particle series of `store`, and for each view only its fields (computed
@@ -19,6 +22,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "bed.h"
 #include "checkpoint.h"
 #include "fields.h"
 #include "geom.h"
@@ -27,6 +31,7 @@
 #include "outfile.h"
 #include "progress.h"
 #include "resume.h"
+#include "runstore.h"
 #include "scene.h"
 #include "sim.h"
 #include "wallclock.h"
@@ -60,6 +65,9 @@ typedef struct opts {
     int nset;
     int force, quiet, check;
     const char *resume;    /* --resume FILE: continue a cut-short run */
+    const char *save_bed;  /* --save-bed BED: settle, save the bed, stop */
+    const char *bed;       /* --bed BED: start the drive from a saved bed */
+    int bed_keys;          /* --bed-keys: print the scene's bed keys */
     double progress_every; /* plain progress lines: at most one per this many s */
     /* in-situ movie */
     const char *movie;
@@ -84,10 +92,10 @@ static void usage(FILE *f)
           "  --set S.K=V         override a scene key, e.g. --set drive.gamma=6.5\n"
           "  --force             overwrite an existing output file or movie\n"
           "  --quiet             no progress and no summary\n"
-          "  --progress-every S  no terminal: a progress line every 5 % of the run, at\n"
-          "                      most one per S seconds (default 60)\n"
+          "  --progress-every S  no terminal: 5 % progress lines, one per S s at most (60)\n"
           "  --check             validate the scene and options, write nothing, exit 0\n"
           "  --resume FILE       continue the run killed while writing FILE (or FILE.part)\n"
+          "  --save-bed B, --bed B  settle and save the bed B, or run from it (SWEEP.md)\n"
           "  --movie FILE.mp4    render a movie while the run simulates (no sim.h5 unless\n"
           "                      -o); --view, --layout, --size, --fps, --crf, --range,\n"
           "                      --no-axes as granrender's (docs/RENDER.md)\n"
@@ -225,7 +233,10 @@ enum {
     O_FORCE,
     O_CHECK,
     O_MOVIE,
-    O_RESUME
+    O_RESUME,
+    O_SAVEBED,
+    O_BED,
+    O_BEDKEYS
 };
 static const struct option longopts[] = {
     {"help", no_argument, NULL, O_HELP},
@@ -246,6 +257,9 @@ static const struct option longopts[] = {
     {"crf", required_argument, NULL, O_MOVIE},
     {"range", required_argument, NULL, O_MOVIE},
     {"resume", required_argument, NULL, O_RESUME},
+    {"save-bed", required_argument, NULL, O_SAVEBED},
+    {"bed", required_argument, NULL, O_BED},
+    {"bed-keys", no_argument, NULL, O_BEDKEYS},
     {NULL, 0, NULL, 0},
 };
 
@@ -260,6 +274,8 @@ static int missing_value(int c, const char *typed)
         fprintf(stderr, "gransim: --set needs section.key=value\n");
     else if (c == O_RESUME)
         fprintf(stderr, "gransim: --resume needs the run's file (sim.h5 or sim.h5.PID-K.part)\n");
+    else if (c == O_SAVEBED || c == O_BED)
+        fprintf(stderr, "gransim: %s needs the bed's file (e.g. bed.h5)\n", typed);
     else
         fprintf(stderr, "gransim: %s needs a value\n", typed);
     return 2;
@@ -284,6 +300,9 @@ static int take_option(opts *o, int c, const char *name, const char *v)
     }
     case O_OUT: o->out = v; return 0;
     case O_RESUME: o->resume = v; return 0;
+    case O_SAVEBED: o->save_bed = v; return 0;
+    case O_BED: o->bed = v; return 0;
+    case O_BEDKEYS: o->bed_keys = 1; return 0;
     case O_SET:
         if (o->nset == MAX_SETS) {
             fprintf(stderr, "gransim: more than %d --set options\n", MAX_SETS);
@@ -321,9 +340,16 @@ static int parse_args(int argc, char **argv, opts *o)
         fprintf(stderr, "gransim: one scene file only (got %s and %s)\n", o->scene, argv[optind]);
         return 2;
     }
-    if (o->resume && (o->scene || o->out || o->nset || o->force || o->check || o->movie)) {
-        fprintf(stderr, "gransim: --resume takes no SCENE, -o, --set, --force, --check or --movie "
-                        "(the run's scene and name are in its file)\n");
+    if (o->resume && (o->scene || o->out || o->nset || o->force || o->check || o->movie ||
+                      o->save_bed || o->bed || o->bed_keys)) {
+        fprintf(stderr, "gransim: --resume takes no SCENE, -o, --set, --force, --check, --movie, "
+                        "--save-bed, --bed or --bed-keys (the run's scene, name and state are in "
+                        "its file)\n");
+        return 2;
+    }
+    if (o->save_bed && (o->out || o->movie || o->bed)) {
+        fprintf(stderr, "gransim: --save-bed writes the bed alone: no -o, --movie or --bed (run "
+                        "from the bed with --bed)\n");
         return 2;
     }
     return check_movie_args(o);
@@ -363,17 +389,6 @@ static const char *default_scene(char *buf, size_t len)
     return buf;
 }
 
-/* The view fields of the scene's [output] views, written beside (or instead
- * of) the particle series. The series are declared at the first frame: the
- * slab's row count is fixed by that frame's slab population (FORMAT.md). */
-typedef struct viewstore {
-    fields *f;
-    int id[FIELDS_COUNT]; /* h5s series of each computed field, -1 none */
-    int count_id;         /* /particles/grains/slab/count */
-    int declared;
-    size_t dropped_max; /* most slab grains left out at one frame */
-} viewstore;
-
 typedef struct runstate {
     h5s *store; /* NULL: no file (in-situ movie only) */
     viewstore vs;
@@ -385,79 +400,9 @@ typedef struct runstate {
     progress *bar;
     double cycles;
     double wall0;
+    double settle; /* cycles settled by this process: 0 from a bed (--bed) */
+    uint64_t col0; /* collisions before it started (a bed's settling) */
 } runstate;
-
-/* A slab that spans the whole box in y holds every grain: size it n rows
- * exactly, not fields' 1.5 x the first frame (room for grains drifting in). */
-static int slab_is_all(const scene *sc)
-{
-    double lo, hi;
-    scene_y_range(sc, &lo, &hi);
-    return sc->dimension == 2 || sc->slab_width <= 0.0 ||
-           (sc->slab_y - 0.5 * sc->slab_width < lo && sc->slab_y + 0.5 * sc->slab_width > hi);
-}
-
-/* Series path of field w: grids and the strip under /observables, the slab
- * under /particles/grains (FORMAT.md). */
-static void field_path(int w, char *out, size_t outlen)
-{
-    if (w >= FIELDS_SLAB_POSITION)
-        snprintf(out, outlen, "/particles/grains/%s", fields_name(w));
-    else
-        snprintf(out, outlen, "%s", fields_name(w));
-}
-
-static int declare_fields(runstate *rs, char *err, size_t errlen)
-{
-    viewstore *vs = &rs->vs;
-    double cell[2], origin[2];
-    fields_grid(vs->f, NULL, NULL, cell, origin);
-    for (int w = 0; w < FIELDS_COUNT; w++) {
-        size_t dims[3];
-        vs->id[w] = -1;
-        if (!fields_get(vs->f, w, dims))
-            continue;
-        int rank = dims[1] ? 2 : 1;
-        char path[96];
-        field_path(w, path, sizeof path);
-        int slab = w >= FIELDS_SLAB_POSITION;
-        vs->id[w] = h5s_add_field(rs->store, path, rank, dims, slab ? NULL : cell,
-                                  slab ? NULL : origin, err, errlen);
-        if (vs->id[w] < 0)
-            return 1;
-        if (h5s_set_unit(rs->store, vs->id[w], fields_unit(w))) {
-            snprintf(err, errlen, "%s: cannot write its unit", path);
-            return 1;
-        }
-    }
-    vs->count_id = -1;
-    if (vs->id[FIELDS_SLAB_POSITION] >= 0) {
-        vs->count_id = h5s_add_count(rs->store, "/particles/grains/slab/count", err, errlen);
-        if (vs->count_id < 0)
-            return 1;
-    }
-    vs->declared = 1;
-    return 0;
-}
-
-static int store_fields(runstate *rs, const sim_frame *fr, char *err, size_t errlen)
-{
-    viewstore *vs = &rs->vs;
-    if (fields_compute(vs->f, fr->n, fr->pos, fr->vel, fr->plate_z)) {
-        snprintf(err, errlen, "frame %lld: %s", (long long)fr->index, fields_error(vs->f));
-        return 1;
-    }
-    if (!vs->declared && declare_fields(rs, err, errlen))
-        return 1;
-    for (int w = 0; w < FIELDS_COUNT; w++)
-        if (vs->id[w] >= 0)
-            h5s_set_field(rs->store, vs->id[w], fields_get(vs->f, w, NULL));
-    if (vs->count_id >= 0)
-        h5s_set_count(rs->store, vs->count_id, (int32_t)fields_slab_count(vs->f));
-    if (fields_slab_dropped(vs->f) > vs->dropped_max)
-        vs->dropped_max = fields_slab_dropped(vs->f);
-    return 0;
-}
 
 #ifdef GS_HAVE_RENDER
 static int movie_frame(runstate *rs, const sim_frame *fr, char *err, size_t errlen)
@@ -483,7 +428,7 @@ static int movie_frame(runstate *rs, const sim_frame *fr, char *err, size_t errl
 static int on_frame(void *user, const sim_frame *fr, char *err, size_t errlen)
 {
     runstate *rs = user;
-    if (rs->store && rs->vs.f && store_fields(rs, fr, err, errlen))
+    if (rs->store && rs->vs.f && runstore_fields(rs->store, &rs->vs, fr, err, errlen))
         return 1;
     if (rs->store && h5s_write_frame(rs->store, fr, err, errlen))
         return 1;
@@ -502,93 +447,6 @@ static void on_progress(void *user, double done, double cycles, const sim_counte
     snprintf(extra, sizeof extra, "cycle %.1f/%g  %.2g collisions/s", cycles < 0 ? 0.0 : cycles,
              rs->cycles, el > 0 ? (double)(c->pair + c->plate + c->wall) / el : 0.0);
     progress_update(rs->bar, done, extra);
-}
-
-/* The box of /particles/grains/box (FORMAT.md): x and y the layer's edges
- * (1 for the plane of dimension 2), z the height of the engine's cell grid,
- * from the plate's lowest position -A up to A + 3 N + 10 (A the largest
- * plate amplitude of the run). z has no wall: a grain may fly above it. A
- * hardsphere scene's box is its periodic cube and its clock's unit 1. */
-static void store_geometry(const scene *sc, size_t n, h5s_geom *geo)
-{
-    layer_geom g;
-    geom_from_scene(sc, &g);
-    *geo = (h5s_geom){.n = n, .frequency = scene_frequency(sc), .period = g.period};
-    double w = 2.0 * M_PI * geo->frequency;
-    geo->edges[2] = 2.0 * g.gamma_max / (w * w) + 3.0 * g.depth + 10.0;
-    if (sc->geometry == SCENE_CYLINDER) {
-        geo->edges[0] = g.lx;
-        geo->edges[1] = g.ly;
-        geo->boundary[0] = geo->boundary[1] = geo->boundary[2] = "none";
-    } else if (sc->geometry == SCENE_HARDSPHERE) {
-        double L = geom_hardsphere_edge((double)n, sc->packing);
-        geo->edges[0] = geo->edges[1] = geo->edges[2] = L;
-        geo->boundary[0] = geo->boundary[1] = geo->boundary[2] = "periodic";
-        geo->frequency = 1.0;
-    } else {
-        geo->edges[0] = g.lx;
-        geo->edges[1] = g.dimension == 3 ? g.ly : 1.0;
-        geo->boundary[0] = "periodic";
-        geo->boundary[1] = g.dimension == 3 ? "periodic" : "none";
-        geo->boundary[2] = "none";
-    }
-}
-
-/* Open sim.h5 and the binning of the scene's views. Returns 0, 1 or 2. */
-static int open_store(runstate *rs, const scene *sc, const char *out, int force, size_t n,
-                      char *err, size_t errlen)
-{
-    if (sc->views && sc->geometry == SCENE_HARDSPHERE) {
-        snprintf(err, errlen,
-                 "%s: [output] views: a hardsphere scene has no plate and no layer "
-                 "to view; set views = none",
-                 sc->path[0] ? sc->path : "scene");
-        return 2;
-    }
-    rs->vs.f = NULL;
-    if (sc->views) {
-        layer_geom g;
-        geom_from_scene(sc, &g);
-        rs->vs.f = fields_create(&g, slab_is_all(sc) ? n : 0, sc->views, err, errlen);
-        if (!rs->vs.f)
-            return 2;
-    }
-    h5s_geom geo;
-    store_geometry(sc, n, &geo);
-    int rc = 1;
-    rs->store = h5s_create(out, force, sc, &geo, &rc, err, errlen);
-    return rs->store ? 0 : rc;
-}
-
-/* --resume: reopen the cut-short store FILE (for PATH) and its view
- * fields, with the slab as many rows as the file's. Returns 0, 1 or 2. */
-static int reopen_store(runstate *rs, const scene *sc, const char *file, const char *path, size_t n,
-                        char *err, size_t errlen)
-{
-    h5s_geom geo;
-    store_geometry(sc, n, &geo);
-    int rc = 1;
-    rs->store = h5s_reopen(file, path, sc, &geo, &rc, err, errlen);
-    if (!rs->store || !sc->views)
-        return rs->store ? 0 : rc;
-    size_t slab_max = 0;
-    if (slab_is_all(sc)) {
-        slab_max = n;
-    } else if (sc->views & FIELDS_VIEW_SIDE) {
-        int64_t rows = h5s_stored_rows(rs->store, "/particles/grains/slab/position/value");
-        if (rows < 1 || rows > (int64_t)n) {
-            snprintf(err, errlen,
-                     "%s: /particles/grains/slab/position/value: missing, or not "
-                     "1..%zu rows",
-                     file, n);
-            return 2;
-        }
-        slab_max = (size_t)rows;
-    }
-    layer_geom g;
-    geom_from_scene(sc, &g);
-    rs->vs.f = fields_create(&g, slab_max, sc->views, err, errlen);
-    return rs->vs.f ? 0 : 2;
 }
 
 #ifdef GS_HAVE_RENDER
@@ -693,7 +551,8 @@ static void bytes_summary(const h5s *h, const scene *sc, size_t n, char *out, si
 static void summary(const runstate *rs, const scene *sc, const char *out, size_t n,
                     const sim_counters *c, double cpu, int64_t frames)
 {
-    uint64_t col = c->pair + c->plate + c->wall;
+    uint64_t col = c->pair + c->plate + c->wall - rs->col0; /* this process's */
+    double cyc = sc->cycles + rs->settle;
     char bytes[320] = "", movie[160] = "";
     if (rs->store)
         bytes_summary(rs->store, sc, n, bytes, sizeof bytes);
@@ -713,8 +572,7 @@ static void summary(const runstate *rs, const scene *sc, const char *out, size_t
             "(%.3g per grain per cycle), %.3g collisions per CPU-second, %.3g CPU-s per cycle; "
             "rest rule %llu, TC elastic %llu%s\n",
             out, n, sc->cycles, (long long)frames, (unsigned long long)col,
-            (double)col / (double)n / (sc->cycles + sc->settle_cycles),
-            cpu > 0 ? (double)col / cpu : 0.0, cpu / (sc->cycles + sc->settle_cycles),
+            (double)col / (double)n / cyc, cpu > 0 ? (double)col / cpu : 0.0, cpu / cyc,
             (unsigned long long)c->rest, (unsigned long long)c->tc_elastic, movie);
     fprintf(stderr, "gransim: %s: %s\n", out, bytes);
     if (rs->vs.dropped_max)
@@ -828,15 +686,15 @@ static int resume_open(runstate *rs, sim *s, const scene *sc, const char *file, 
     if (frames == 0) {
         rc = outfile_adopt(old, file, path, err, errlen);
         if (!rc)
-            rc = open_store(rs, sc, path, 0, sim_count(s), err, errlen);
+            rc = runstore_open(&rs->store, &rs->vs, sc, path, 0, sim_count(s), err, errlen);
         /* the new .part holds the same scene (its header is on disk): one
          * file to resume from at any moment, not two */
         if (!rc)
             outfile_unlink(*old);
     } else {
-        rc = reopen_store(rs, sc, file, path, sim_count(s), err, errlen);
+        rc = runstore_reopen(&rs->store, &rs->vs, sc, file, path, sim_count(s), err, errlen);
     }
-    return rc ? rc : h5s_checkpoint(rs->store, s, err, errlen);
+    return rc ? rc : runstore_checkpoint(rs->store, s, frames > 0, path, err, errlen);
 }
 
 /* gransim --resume ARG (resume.h): carry the run on to its scene's end. */
@@ -870,7 +728,7 @@ static int resume(const opts *o)
     sim *s = rc ? NULL : sim_create(&sc, err, sizeof err);
     if (!rc && !s)
         rc = 2;
-    runstate rs = {.cycles = sc.cycles, .wall0 = wallclock_s()};
+    runstate rs = {.cycles = sc.cycles, .wall0 = wallclock_s(), .settle = sc.settle_cycles};
     outfile *old = NULL;
     if (!rc && (rc = resume_open(&rs, s, &sc, file, path, ri.frames, &old, err, sizeof err)))
         finish(&rs, 0, NULL, NULL, 0);
@@ -884,6 +742,70 @@ static int resume(const opts *o)
     free(file);
     free(path);
     return rc;
+}
+
+static void on_settle(void *user, double done, double cycles, const sim_counters *c)
+{
+    (void)cycles;
+    (void)c;
+    progress_update(user, done, "settling the bed");
+}
+
+/* gransim SCENE --save-bed BED: settle, write the bed (engine/bed.h), stop. */
+static int save_bed(const opts *o, const scene *sc)
+{
+    char err[1024];
+    int rc = bed_allowed(sc, "--save-bed", err, sizeof err);
+    if (!rc && !o->check && !o->force && access(o->save_bed, F_OK) == 0) {
+        snprintf(err, sizeof err, "%s exists; choose another --save-bed or pass --force",
+                 o->save_bed);
+        rc = 2;
+    }
+    if (!rc && !o->check)
+        rc = outfile_check(o->save_bed, o->force, err, sizeof err);
+    sim *s = rc ? NULL : sim_create(sc, err, sizeof err);
+    if (!rc && !s)
+        rc = 2;
+    if (rc || o->check) {
+        if (rc)
+            fprintf(stderr, "gransim: %s\n", err);
+        sim_destroy(s);
+        return rc;
+    }
+    progress *bar = progress_create("gransim", o->quiet, o->progress_every);
+    clock_t c0 = clock();
+    rc = sim_settle(s, on_settle, bar, err, sizeof err);
+    double cpu = (double)(clock() - c0) / CLOCKS_PER_SEC;
+    progress_destroy(bar);
+    if (!rc)
+        rc = bed_save(o->save_bed, o->force, s, sc, err, sizeof err);
+    if (rc) {
+        fprintf(stderr, "gransim: %s\n", err);
+    } else if (!o->quiet) {
+        const sim_counters *c = sim_get_counters(s);
+        fprintf(stderr,
+                "gransim: %s: a bed of %zu grains, settled over %g cycles in %.3g CPU-s (%llu "
+                "collisions); run from it with --bed %s\n",
+                o->save_bed, sim_count(s), sc->settle_cycles, cpu,
+                (unsigned long long)(c->pair + c->plate + c->wall), o->save_bed);
+    }
+    sim_destroy(s);
+    return rc;
+}
+
+/* gransim SCENE --bed-keys: the keys a bed is made for, with their values
+ * (gransweep --reuse-bed names its beds by them). */
+static int print_bed_keys(const scene *sc)
+{
+    char err[1024];
+    if (bed_allowed(sc, "--bed-keys", err, sizeof err)) {
+        fprintf(stderr, "gransim: %s\n", err);
+        return 2;
+    }
+    static char text[SCENE_MAX_KEYS * (2 * SCENE_STR + 64)];
+    bed_keys_text(sc, text, sizeof text);
+    fputs(text, stdout);
+    return 0;
 }
 
 int main(int argc, char **argv)
@@ -910,6 +832,10 @@ int main(int argc, char **argv)
         fprintf(stderr, "gransim: %s\n", err);
         return 2;
     }
+    if (o.bed_keys)
+        return print_bed_keys(&sc);
+    if (o.save_bed)
+        return save_bed(&o, &sc);
     /* In-situ: a movie needs no store; sim.h5 is written only when asked (-o). */
     const char *out = o.out ? o.out : o.movie ? NULL : sc.file;
     if (!o.check && ((out && outfile_check(out, o.force, err, sizeof err)) ||
@@ -922,14 +848,25 @@ int main(int argc, char **argv)
         fprintf(stderr, "gransim: %s\n", err);
         return 2;
     }
+    /* --bed: the settled state, read back and checked (engine/bed.h) */
+    if (o.bed && (rc = bed_load(o.bed, s, &sc, err, sizeof err))) {
+        fprintf(stderr, "gransim: %s\n", err);
+        sim_destroy(s);
+        return rc;
+    }
     if (o.check) { /* gransweep validates every point this way before running any */
         sim_destroy(s);
         return 0;
     }
-    runstate rs = {.cycles = sc.cycles, .wall0 = wallclock_s()};
-    rc = out ? open_store(&rs, &sc, out, o.force, sim_count(s), err, sizeof err) : 0;
+    const sim_counters *c0 = sim_get_counters(s);
+    runstate rs = {.cycles = sc.cycles,
+                   .wall0 = wallclock_s(),
+                   .settle = o.bed ? 0.0 : sc.settle_cycles,
+                   .col0 = c0->pair + c0->plate + c0->wall};
+    rc = out ? runstore_open(&rs.store, &rs.vs, &sc, out, o.force, sim_count(s), err, sizeof err)
+             : 0;
     if (!rc && rs.store)
-        rc = h5s_checkpoint(rs.store, s, err, sizeof err);
+        rc = runstore_checkpoint(rs.store, s, 0, out, err, sizeof err);
 #ifdef GS_HAVE_RENDER
     if (!rc && o.movie)
         rc = open_movie(&rs, &o, &sc, sim_count(s), err, sizeof err);
