@@ -23,14 +23,40 @@ struct fields {
     char err[256];
 };
 
-static const char *const field_names[FIELDS_COUNT] = {
-    "surface_height", "mean_height",   "momentum_h",    "momentum_z",
-    "spacetime_px",   "slab/position", "slab/velocity",
+/* Each field's name and where sim.h5 keeps its series (docs/FORMAT.md):
+ * grids and the strip under /observables, the slab under /particles/grains.
+ * The one list of these paths: gransim's store and h5read take them here. */
+typedef struct field_store {
+    const char *name, *group, *value;
+} field_store;
+#define OBS(n)                                           \
+    {                                                    \
+        n, "/observables/" n, "/observables/" n "/value" \
+    }
+#define SLAB(n)                                                                      \
+    {                                                                                \
+        "slab/" n, "/particles/grains/slab/" n, "/particles/grains/slab/" n "/value" \
+    }
+static const field_store field_stores[FIELDS_COUNT] = {
+    OBS("surface_height"), OBS("mean_height"), OBS("momentum_h"), OBS("momentum_z"),
+    OBS("spacetime_px"),   SLAB("position"),   SLAB("velocity"),
 };
+#undef OBS
+#undef SLAB
 
 const char *fields_name(int which)
 {
-    return which >= 0 && which < FIELDS_COUNT ? field_names[which] : "?";
+    return which >= 0 && which < FIELDS_COUNT ? field_stores[which].name : "?";
+}
+
+const char *fields_group(int which)
+{
+    return which >= 0 && which < FIELDS_COUNT ? field_stores[which].group : "?";
+}
+
+const char *fields_value_path(int which)
+{
+    return which >= 0 && which < FIELDS_COUNT ? field_stores[which].value : "?";
 }
 
 /* H5MD units (docs/FORMAT.md): sigma = grain diameter, tau = sqrt(sigma/g);

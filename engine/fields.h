@@ -124,6 +124,10 @@ const char *fields_error(const fields *f);
 /* Field name as in /observables/<name> ("surface_height", ...), or the slab
  * dataset path relative to /particles/grains ("slab/position"). */
 const char *fields_name(int which);
+/* The H5MD element of its series in sim.h5 ("/observables/surface_height",
+ * "/particles/grains/slab/position") and its value dataset (".../value"). */
+const char *fields_group(int which);
+const char *fields_value_path(int which);
 /* Its H5MD unit string: "sigma" (heights, slab positions) or "sigma tau-1"
  * (velocities, momenta per grain mass), tau = sqrt(sigma/g). */
 const char *fields_unit(int which);

@@ -1,7 +1,8 @@
 /* h5read: sim.h5 reader (see h5read.h and docs/FORMAT.md). */
 #include "h5read.h"
 
-#include "h5store.h"
+#include "fields.h"
+#include "h5fill.h"
 #include "scene.h"
 
 #include <hdf5.h>
@@ -31,15 +32,26 @@ struct h5r {
     h5r_info info;
 };
 
-static const char *const set_path[H5R_NSETS] = {
-    "/particles/grains/position/value",      "/particles/grains/velocity/value",
-    "/particles/grains/slab/position/value", "/particles/grains/slab/velocity/value",
-    "/observables/surface_height/value",     "/observables/mean_height/value",
-    "/observables/momentum_h/value",         "/observables/momentum_z/value",
-    "/observables/spacetime_px/value"};
-static const char *const set_name[H5R_NSETS] = {
-    "positions",   "velocities", "slab",       "slab velocities", "surface_height",
-    "mean_height", "momentum_h", "momentum_z", "spacetime_px"};
+/* The sets' value datasets and short names: the particle series here, the
+ * slab and the view fields from engine/fields (the one list of their paths). */
+static const char *set_path_of(int k)
+{
+    static const char *const particle[2] = {"/particles/grains/position/value",
+                                            "/particles/grains/velocity/value"};
+    if (k == H5R_POSITION || k == H5R_VELOCITY)
+        return particle[k];
+    if (k == H5R_SLAB_POSITION || k == H5R_SLAB_VELOCITY)
+        return fields_value_path(FIELDS_SLAB_POSITION + (k - H5R_SLAB_POSITION));
+    return k >= H5R_FIELD0 && k < H5R_NSETS ? fields_value_path(k - H5R_FIELD0) : "?";
+}
+
+static const char *set_name_of(int k)
+{
+    static const char *const fixed[4] = {"positions", "velocities", "slab", "slab velocities"};
+    if (k >= 0 && k < H5R_FIELD0)
+        return fixed[k];
+    return k < H5R_NSETS ? fields_name(k - H5R_FIELD0) : "?";
+}
 /* H5R_TIME's path is found at open (time_path). */
 static const char *const scalar_path[H5R_NSCALARS] = {
     "/observables/plate_position/value",
@@ -196,9 +208,9 @@ static int open_set(h5r *f, int k, char *err, size_t errlen)
 {
     dset *d = &f->set[k];
     h5r_shape *sh = &f->shape[k];
-    if (!path_exists(f->file, set_path[k]))
+    if (!path_exists(f->file, set_path_of(k)))
         return 0;
-    d->id = H5Dopen2(f->file, set_path[k], H5P_DEFAULT);
+    d->id = H5Dopen2(f->file, set_path_of(k), H5P_DEFAULT);
     hid_t sp = d->id >= 0 ? H5Dget_space(d->id) : -1;
     int rank = sp >= 0 ? H5Sget_simple_extent_ndims(sp) : -1;
     hsize_t dims[4] = {0, 0, 0, 0};
@@ -207,7 +219,7 @@ static int open_set(h5r *f, int k, char *err, size_t errlen)
     if (sp >= 0)
         H5Sclose(sp);
     if (d->id < 0 || rank < 2 || rank > 3) {
-        snprintf(err, errlen, "%s: %s is not a [T][...] array (rank %d)", f->path, set_path[k],
+        snprintf(err, errlen, "%s: %s is not a [T][...] array (rank %d)", f->path, set_path_of(k),
                  rank);
         return -1;
     }
@@ -217,26 +229,26 @@ static int open_set(h5r *f, int k, char *err, size_t errlen)
     sh->cols = rank == 3 ? (size_t)dims[2] : 1;
     if ((k < H5R_FIELD0 && sh->cols != 3) || dims[1] == 0 || (rank == 3 && dims[2] == 0)) {
         snprintf(err, errlen, "%s: %s has frame shape %zu x %zu, expected [n][3]", f->path,
-                 set_path[k], sh->rows, sh->cols);
+                 set_path_of(k), sh->rows, sh->cols);
         return -1;
     }
     /* declared sizes within what a scene can make, before anything is
      * allocated for them */
     if (k < H5R_FIELD0 && dims[1] > SCENE_MAX_GRAINS) {
         snprintf(err, errlen, "%s: %s declares %llu grains per frame; at most %d", f->path,
-                 set_path[k], (unsigned long long)dims[1], SCENE_MAX_GRAINS);
+                 set_path_of(k), (unsigned long long)dims[1], SCENE_MAX_GRAINS);
         return -1;
     }
     if (k >= H5R_FIELD0 &&
         (double)dims[1] * (double)(rank == 3 ? dims[2] : 1) > (double)SCENE_MAX_FIELD_CELLS) {
         snprintf(err, errlen, "%s: %s declares a frame of %llu x %llu cells; at most %d", f->path,
-                 set_path[k], (unsigned long long)dims[1],
+                 set_path_of(k), (unsigned long long)dims[1],
                  (unsigned long long)(rank == 3 ? dims[2] : 1), SCENE_MAX_FIELD_CELLS);
         return -1;
     }
     /* the group of value: the path without "/value" */
     char grp[256];
-    snprintf(grp, sizeof grp, "%.*s", (int)(strlen(set_path[k]) - 6), set_path[k]);
+    snprintf(grp, sizeof grp, "%.*s", (int)(strlen(set_path_of(k)) - 6), set_path_of(k));
     attr_doubles(f->file, grp, "cell", sh->cell, 2, NAN);
     attr_doubles(f->file, grp, "origin", sh->origin, 2, NAN);
     f->info.has |= H5R_HAS_SET(k);
@@ -262,17 +274,22 @@ static dset open_1d(h5r *f, const char *path)
     return d;
 }
 
-/* The frame time comes from the first group that has one. */
-static const char *time_path(const h5r *f)
+/* The frame time comes from the first group that has one: the particles,
+ * the plate, then the slab and the view fields (fields_group). Writes its
+ * path into out; NULL when no group has a clock. */
+static const char *time_path(const h5r *f, char *out, size_t outlen)
 {
-    static const char *const cand[] = {
-        "/particles/grains/position/time",      "/observables/plate_position/time",
-        "/particles/grains/slab/position/time", "/observables/surface_height/time",
-        "/observables/mean_height/time",        "/observables/momentum_h/time",
-        "/observables/spacetime_px/time"};
-    for (size_t k = 0; k < sizeof cand / sizeof cand[0]; k++)
-        if (path_exists(f->file, cand[k]))
-            return cand[k];
+    static const int field_order[] = {FIELDS_SLAB_POSITION, FIELDS_SURFACE_HEIGHT,
+                                      FIELDS_MEAN_HEIGHT, FIELDS_MOMENTUM_H, FIELDS_SPACETIME_PX};
+    const char *groups[2 + sizeof field_order / sizeof field_order[0]] = {
+        "/particles/grains/position", "/observables/plate_position"};
+    for (size_t k = 0; k < sizeof field_order / sizeof field_order[0]; k++)
+        groups[2 + k] = fields_group(field_order[k]);
+    for (size_t k = 0; k < sizeof groups / sizeof groups[0]; k++) {
+        snprintf(out, outlen, "%s/time", groups[k]);
+        if (path_exists(f->file, out))
+            return out;
+    }
     return NULL;
 }
 
@@ -326,10 +343,11 @@ static dset open_events(h5r *f)
 
 static void open_scalars(h5r *f)
 {
+    char tp[128];
     for (int k = 0; k < H5R_NSCALARS; k++) {
         f->sc[k] = k == H5R_PLATE_EVENTS
                        ? open_events(f)
-                       : open_1d(f, k == H5R_TIME ? time_path(f) : scalar_path[k]);
+                       : open_1d(f, k == H5R_TIME ? time_path(f, tp, sizeof tp) : scalar_path[k]);
         if (f->sc[k].id >= 0)
             f->info.has |= H5R_HAS_SCALAR(k);
     }
@@ -734,13 +752,13 @@ const h5r_shape *h5r_get_shape(const h5r *f, int set)
     return set >= 0 && set < H5R_NSETS && f->set[set].id >= 0 ? &f->shape[set] : NULL;
 }
 
-const char *h5r_set_path(int set) { return set >= 0 && set < H5R_NSETS ? set_path[set] : "?"; }
-const char *h5r_set_name(int set) { return set >= 0 && set < H5R_NSETS ? set_name[set] : "?"; }
+const char *h5r_set_path(int set) { return set >= 0 && set < H5R_NSETS ? set_path_of(set) : "?"; }
+const char *h5r_set_name(int set) { return set >= 0 && set < H5R_NSETS ? set_name_of(set) : "?"; }
 
 int h5r_field_set(const char *name)
 {
     for (int k = H5R_FIELD0; k < H5R_NSETS; k++)
-        if (!strcmp(name, set_name[k]))
+        if (!strcmp(name, set_name_of(k)))
             return k;
     return -1;
 }
@@ -788,7 +806,7 @@ static herr_t read_values(hid_t id, const h5r_shape *sh, size_t t, float *buf)
     if (rc >= 0)
         rc = H5Dread(id, H5T_NATIVE_FLOAT, ms, fs, H5P_DEFAULT, buf);
     if (rc >= 0) /* empty cells of fields stored with [output] field_digits */
-        h5s_empty_to_nan(buf, (size_t)mcount);
+        h5fill_to_nan(buf, (size_t)mcount);
     H5Sclose(ms);
     H5Sclose(fs);
     return rc;
@@ -842,7 +860,7 @@ static int check_finite(const h5r *f, size_t t, int set, const float *b, size_t 
     for (size_t i = 0; i < 3 * rows; i++)
         if (!isfinite(b[i])) {
             snprintf(err, errlen, "%s: frame %zu: %s holds %s (grain %zu)", f->path, t,
-                     set_path[set], isnan(b[i]) ? "NaN" : "inf", i / 3);
+                     set_path_of(set), isnan(b[i]) ? "NaN" : "inf", i / 3);
             return -1;
         }
     return 0;
@@ -853,7 +871,7 @@ static int read_frame(h5r *f, int set, size_t t, float *buf, char *err, size_t e
     const h5r_shape *sh = &f->shape[set];
     if (read_values(f->set[set].id, sh, t, buf) < 0) {
         snprintf(err, errlen, "%s: frame %zu: cannot read %s (file truncated?)", f->path, t,
-                 set_path[set]);
+                 set_path_of(set));
         return -1;
     }
     if (set >= H5R_FIELD0)

@@ -97,7 +97,7 @@ const char *h5r_set_name(int set);
 int h5r_field_set(const char *name);
 
 /* Frame t of `set` into buf[rows * cols]. Empty cells of fields written
- * with [output] field_digits (the fill value H5S_EMPTY) come back as NaN;
+ * with [output] field_digits (the fill value H5FILL_EMPTY) come back as NaN;
  * particle arrays must be finite (the slab in its first `count` rows).
  * Returns 0, or -1 with a message (out of range, unreadable chunk, NaN). */
 int h5r_read_frame(h5r *f, int set, size_t t, float *buf, char *err, size_t errlen);

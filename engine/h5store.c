@@ -30,7 +30,7 @@ typedef struct series {
     int kind;       /* SER_* (what h5s_usage_get counts it as) */
     int filtered;   /* values pass a filter: count HDF5's storage, not the data */
     uint64_t bytes; /* data bytes of the values written so far */
-    float *fbuf;    /* field_digits: a frame with NaN replaced by H5S_EMPTY */
+    float *fbuf;    /* field_digits: a frame with NaN replaced by H5FILL_EMPTY */
     int32_t ival;   /* value of an int32 count series for the next frame */
 } series;
 
@@ -89,7 +89,7 @@ static hid_t make_group(hid_t file, const char *path)
 
 /* An extendable dataset of per-frame shape dims[rank], chunked `chunk_t`
  * frames per chunk; digits >= 0 adds the scale-offset filter (float D-scale:
- * values kept to 10^-digits) with H5S_EMPTY as fill value, compress > 0
+ * values kept to 10^-digits) with H5FILL_EMPTY as fill value, compress > 0
  * shuffle and deflate after it. */
 static hid_t make_ext(hid_t loc, const char *name, hid_t ftype, int rank, const hsize_t *dims,
                       hsize_t chunk_t, int compress, int digits)
@@ -104,7 +104,7 @@ static hid_t make_ext(hid_t loc, const char *name, hid_t ftype, int rank, const 
     hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
     H5Pset_chunk(dcpl, rank + 1, chunk);
     if (digits >= 0) {
-        const float empty = H5S_EMPTY;
+        const float empty = H5FILL_EMPTY;
         H5Pset_fill_value(dcpl, H5T_NATIVE_FLOAT, &empty);
         H5Pset_scaleoffset(dcpl, H5Z_SO_FLOAT_DSCALE, digits);
     }
@@ -808,10 +808,10 @@ static int write_frame(h5s *h, const sim_frame *fr, char *err, size_t errlen)
             b += sizeof(int64_t) + sizeof(double);
         }
         const void *data = s->data;
-        if (s->fbuf) { /* the filter keeps H5S_EMPTY exactly, not NaN */
+        if (s->fbuf) { /* the filter keeps H5FILL_EMPTY exactly, not NaN */
             const float *v = s->data;
             for (size_t i = 0; i < s->nel; i++)
-                s->fbuf[i] = isnan(v[i]) ? H5S_EMPTY : v[i];
+                s->fbuf[i] = isnan(v[i]) ? H5FILL_EMPTY : v[i];
             data = s->fbuf;
         }
         if (append(h, s->value, s->rank, s->dims, s->memtype, data))
@@ -869,13 +869,6 @@ void h5s_usage_get(const h5s *h, h5s_usage *u)
         *part = *part - s->bytes + stored;
         u->total = u->total - s->bytes + stored;
     }
-}
-
-void h5s_empty_to_nan(float *v, size_t n)
-{
-    for (size_t i = 0; i < n; i++)
-        if (v[i] == H5S_EMPTY)
-            v[i] = NAN;
 }
 
 /* What a cut-short or failed store leaves at its path, read back from the

@@ -12,6 +12,7 @@
 #include <stdint.h>
 
 #include "frame.h"
+#include "h5fill.h"
 #include "scene.h"
 
 typedef struct h5s h5s;
@@ -83,9 +84,9 @@ int64_t h5s_stored_rows(const h5s *h, const char *dataset);
  * before the first frame. With the scene's [output] field_digits = D >= 0 the
  * series is stored through HDF5's scale-offset filter (values rounded to
  * 10^-D, packed into the fewest bits per chunk; readers get float32 back),
- * and NaN (an empty cell) is stored as the dataset's fill value H5S_EMPTY:
+ * and NaN (an empty cell) is stored as the dataset's fill value H5FILL_EMPTY:
  * the filter keeps the fill value exactly but cannot carry NaN. Readers turn
- * it back with h5s_empty_to_nan. */
+ * it back with h5fill_to_nan. */
 int h5s_add_field(h5s *h, const char *name, int rank, const size_t *dims, const double cell[2],
                   const double origin[2], char *err, size_t errlen);
 /* Declare an int32 scalar series /observables/<name> (or a root path), e.g.
@@ -109,13 +110,8 @@ int h5s_set_count(h5s *h, int id, int32_t value);
 int h5s_write_frame(h5s *h, const sim_frame *fr, char *err, size_t errlen);
 int h5s_refused(const h5s *h);
 
-/* The stored value of an empty cell (NaN in memory) in fields written with
- * field_digits >= 0; h5s_empty_to_nan maps it back after a read. */
-#define H5S_EMPTY (-1e30f)
-
 /* /h5md/modules/units attribute `system`: the symbols of the unit strings. */
 #define H5S_UNIT_SYSTEM "sigma = grain diameter, tau = sqrt(sigma/g) (grain mass = 1)"
-void h5s_empty_to_nan(float *v, size_t n);
 
 int64_t h5s_frames(const h5s *h);
 /* Bytes of data written so far: every value and every clock (step, time)

@@ -22,7 +22,7 @@ engine_dep = declare_dependency(link_with : engine_lib,
   dependencies : [m_dep, hdf5_dep, inih_dep])
 
 # The public API: a scene, a run, its store and the one reader of sim.h5.
-engine_headers = files('scene.h', 'frame.h', 'sim.h', 'h5store.h', 'h5read.h', 'geom.h', 'fields.h')
+engine_headers = files('scene.h', 'frame.h', 'sim.h', 'h5fill.h', 'h5store.h', 'h5read.h', 'geom.h', 'fields.h')
 install_headers(engine_headers, subdir : 'gransim')
 pkg = import('pkgconfig')
 pkg.generate(engine_both.get_shared_lib(),

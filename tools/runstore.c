@@ -20,16 +20,6 @@ static int slab_is_all(const scene *sc)
            (sc->slab_y - 0.5 * sc->slab_width < lo && sc->slab_y + 0.5 * sc->slab_width > hi);
 }
 
-/* Series path of field w: grids and the strip under /observables, the slab
- * under /particles/grains (FORMAT.md). */
-static void field_path(int w, char *out, size_t outlen)
-{
-    if (w >= FIELDS_SLAB_POSITION)
-        snprintf(out, outlen, "/particles/grains/%s", fields_name(w));
-    else
-        snprintf(out, outlen, "%s", fields_name(w));
-}
-
 static int declare_fields(h5s *store, viewstore *vs, char *err, size_t errlen)
 {
     double cell[2], origin[2];
@@ -40,8 +30,7 @@ static int declare_fields(h5s *store, viewstore *vs, char *err, size_t errlen)
         if (!fields_get(vs->f, w, dims))
             continue;
         int rank = dims[1] ? 2 : 1;
-        char path[96];
-        field_path(w, path, sizeof path);
+        const char *path = fields_group(w);
         int slab = w >= FIELDS_SLAB_POSITION;
         vs->id[w] = h5s_add_field(store, path, rank, dims, slab ? NULL : cell, slab ? NULL : origin,
                                   err, errlen);

@@ -95,7 +95,7 @@ static int shape(hid_t f, const char *path, hsize_t dims[4])
     return r;
 }
 
-/* A whole dataset; float data as our readers see it (h5s_empty_to_nan: the
+/* A whole dataset; float data as our readers see it (h5fill_to_nan: the
  * fill value of fields stored with field_digits is an empty cell). */
 static void *read_all(hid_t f, const char *path, hid_t mtype, size_t elsize, size_t *count)
 {
@@ -107,7 +107,7 @@ static void *read_all(hid_t f, const char *path, hid_t mtype, size_t elsize, siz
     assert_non_null(buf);
     assert_true(H5Dread(d, mtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) >= 0);
     if (mtype == H5T_NATIVE_FLOAT)
-        h5s_empty_to_nan(buf, n);
+        h5fill_to_nan(buf, n);
     H5Sclose(sp);
     H5Dclose(d);
     *count = n;
@@ -468,7 +468,7 @@ static void test_h5store_api(void **st)
  * empty (NaN) cell per frame:
  *  - read back, every value is within 0.5e-2 of what was written (D-scale
  *    rounds to 10^-2; 4e-6 of slack, two float32 ulps at 16);
- *  - the empty cell reads as the fill value H5S_EMPTY, and h5s_empty_to_nan
+ *  - the empty cell reads as the fill value H5FILL_EMPTY, and h5fill_to_nan
  *    makes it NaN again; no other cell becomes NaN;
  *  - it is stored in under 0.45 of the raw 4 bytes a value: 1600 levels
  *    need 11 bits (0.34), plus the filter's per-chunk parameters;
@@ -523,7 +523,7 @@ static void test_field_digits(void **st)
         for (int t = 0; t < GT; t++)
             for (int c = 0; c < GY * GX; c++) {
                 if (isnan(grid[t][c])) {
-                    empty += digits >= 0 ? back[t][c] == H5S_EMPTY : isnan(back[t][c]);
+                    empty += digits >= 0 ? back[t][c] == H5FILL_EMPTY : isnan(back[t][c]);
                     continue;
                 }
                 nan_else += isnan(back[t][c]);
@@ -538,7 +538,7 @@ static void test_field_digits(void **st)
             assert_true(maxerr <= 0.5e-2 + 4e-6);
             assert_true((double)stored < 0.45 * raw);
             assert_int_equal(u.fields, stored);
-            h5s_empty_to_nan(back[0], (size_t)GT * GY * GX);
+            h5fill_to_nan(back[0], (size_t)GT * GY * GX);
             for (int t = 0; t < GT; t++)
                 assert_true(isnan(back[t][(7 * t) % (GY * GX)]));
         } else {
