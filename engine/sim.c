@@ -26,6 +26,7 @@
 #include "calendar.h"
 #include "collide.h"
 #include "drive.h"
+#include "geom.h"
 #include "grid.h"
 #include "predict.h"
 #include "rng.h"
@@ -523,7 +524,7 @@ static grid *make_grid(sim *s, double zlo, char *err, size_t errlen)
     double lo[3], len[3];
     int per[3] = {0, 0, 0}, act[3] = {1, sc->dimension == 3, 1};
     if (!s->has_plate) {
-        double Lc = cbrt((double)s->n * M_PI / 6.0 / sc->packing);
+        double Lc = geom_hardsphere_edge((double)s->n, sc->packing);
         for (int d = 0; d < 3; d++) {
             lo[d] = 0.0;
             len[d] = Lc;
