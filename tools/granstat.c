@@ -71,6 +71,12 @@ static int cmd_com(sfile *f, const gsa_opts *o)
         rc = gsa_failure(err);
         goto done;
     }
+    while (m > 0 && t[m - 1] >= o->to) /* --to: the frames before cycle C (t in cycles) */
+        m--;
+    if (m == 0) {
+        rc = gsa_bad("%s: com: no frame between cycle %g and %g", sfile_path(f), o->from, o->to);
+        goto done;
+    }
     int cl;
     FILE *csv = gsa_open_csv(o, &cl);
     if (!csv) {

@@ -45,7 +45,7 @@ static void usage(FILE *f)
           "                     container\"): the phase before the sharpest rise of the mean\n"
           "                     fraction of grains touching the plate (needs positions)\n"
           "  --from C           ignore frames before drive cycle C (default 0)\n"
-          "  --to C             psd, wavelength: ignore frames from drive cycle C on\n"
+          "  --to C             psd, wavelength, com: ignore frames from drive cycle C on\n"
           "  --sigma-m S        export-si: grain diameter in metres (default 165e-6, the\n"
           "                     paper's bronze grains)\n"
           "  --g G              export-si: gravity in m s^-2 (default 9.81)\n"
@@ -288,9 +288,10 @@ static int take_option(gsa_opts *o, int c, const char *name, const char *v)
  * Returns 0, or 2 after the message. */
 static int check_windows(const gsa_opts *o)
 {
-    int spectral = !strcmp(o->cmd, "psd") || !strcmp(o->cmd, "wavelength");
-    if (isfinite(o->to) && !spectral)
-        return gsa_bad("--to: only for psd and wavelength, not %s", o->cmd);
+    int windowed =
+        !strcmp(o->cmd, "psd") || !strcmp(o->cmd, "wavelength") || !strcmp(o->cmd, "com");
+    if (isfinite(o->to) && !windowed)
+        return gsa_bad("--to: only for psd, wavelength and com, not %s", o->cmd);
     if (o->every > 0 && strcmp(o->cmd, "wavelength"))
         return gsa_bad("--every: only for wavelength, not %s", o->cmd);
     if (!(o->to > o->from))

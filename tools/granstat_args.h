@@ -22,7 +22,7 @@ typedef struct gsa_opts {
     double at_phase; /* NaN: all frames (psd) or automatic (phase, bubbles) */
     double cell;     /* bin size (sigma); 0: default */
     double from;     /* first drive cycle analysed */
-    double to;       /* psd, wavelength: frames before this cycle (INFINITY: all) */
+    double to;       /* psd, wavelength, com: frames before this cycle (INFINITY: all) */
     double every;    /* wavelength: window length in cycles for lambda(t); 0: one spectrum */
     double xs[MAX_X];
     int nx_list;

@@ -307,7 +307,8 @@ static void test_psd_sine_between_bins(void **state)
 /* wavelength --every: one spectrum per window. The layer's wavelength is
  * 200/14 for cycles 0-4 and 200/10 for cycles 4-8 (both fit the box: each
  * lands in one bin, see test_psd_sine_commensurate), so windows of 4 cycles
- * must give each exactly and --to 4 the first; windows of 8 would mix them.
+ * must give each exactly and --to 4 the first; windows of 8 would mix them;
+ * com --to keeps the frames before its cycle.
  * Options where they do not act, and a window longer than the run, exit 2. */
 static void test_wavelength_every(void **state)
 {
@@ -341,6 +342,21 @@ static void test_wavelength_every(void **state)
     assert_int_equal(run(out, sizeof out, "'%s' wavelength --every 9", path), 2);
     assert_non_null(strstr(out, "no whole window"));
     assert_int_equal(run(out, sizeof out, "'%s' wavelength --from 5 --to 3", path), 2);
+    /* com --from 2 --to 5: the frames of cycles 2 <= c < 5, 4 per cycle (t/T
+     * 2.00 .. 4.75), a CSV row each after the header. */
+    assert_int_equal(run(out, sizeof out, "'%s' com --from 2 --to 5 -o '%s'", path, csv), 0);
+    f = fopen(csv, "r");
+    assert_non_null(f);
+    int rows = -1;
+    double t, tmin = 1e9, tmax = -1e9;
+    while (fgets(line, sizeof line, f))
+        if (rows++ >= 0 && sscanf(line, "%lf", &t) == 1) {
+            tmin = fmin(tmin, t);
+            tmax = fmax(tmax, t);
+        }
+    fclose(f);
+    assert_int_equal(rows, 12);
+    assert_true(fabs(tmin - 2.0) < 1e-9 && fabs(tmax - 4.75) < 1e-9);
 }
 
 /* The library's surfaces: top = max z + 1/2, bottom = min z - 1/2, gaps filled. */
