@@ -295,14 +295,9 @@ int phase_tracker_add(phase_tracker *t, int64_t cycle, const double *s)
     int *brec = calloc((size_t)nc + 1, sizeof(int));
     int *ov = calloc((size_t)t->nprev + 1, sizeof(int));
     int *taken = calloc((size_t)t->nprev + 1, sizeof(int));
-    if (!bidx || !brec || !ov || !taken) {
-        free(cs);
-        free(bidx);
-        free(brec);
-        free(ov);
-        free(taken);
-        return -1;
-    }
+    int rc = -1;
+    if (!bidx || !brec || !ov || !taken)
+        goto done;
     int nb = 0;
     for (int k = 0; k < nc; k++)
         if (cs[k].sign != bg && cs[k].cells * cell >= t->min_area)
@@ -329,14 +324,8 @@ int phase_tracker_add(phase_tracker *t, int64_t cycle, const double *s)
             r = t->prev_rec[best];
         } else {
             r = push_record(t, cycle, t->ncycles == 0, best != 0);
-            if (r < 0) {
-                free(cs);
-                free(bidx);
-                free(brec);
-                free(ov);
-                free(taken);
-                return -1;
-            }
+            if (r < 0)
+                goto done;
         }
         brec[b] = r;
         record *R = &t->rec[r];
@@ -348,14 +337,8 @@ int phase_tracker_add(phase_tracker *t, int64_t cycle, const double *s)
             cycle, R->id, area,
             axis_mean(t, cs[k].cx, cs[k].sx, cs[k].si, cs[k].cells, t->nx * t->dx, t->dx),
             axis_mean(t, cs[k].cy, cs[k].sy, cs[k].sj, cs[k].cells, t->ny * t->dy, t->dy)};
-        if (push_row(t, row)) {
-            free(cs);
-            free(bidx);
-            free(brec);
-            free(ov);
-            free(taken);
-            return -1;
-        }
+        if (push_row(t, row))
+            goto done;
     }
     memcpy(t->prev_idx, t->cur_idx, n * sizeof(int));
     t->nprev = nb;
@@ -369,12 +352,14 @@ int phase_tracker_add(phase_tracker *t, int64_t cycle, const double *s)
     }
     t->last_cycle = cycle;
     t->ncycles++;
+    rc = 0;
+done:
     free(cs);
     free(bidx);
     free(brec);
     free(ov);
     free(taken);
-    return 0;
+    return rc;
 }
 
 const phase_row *phase_tracker_rows(const phase_tracker *t, size_t *n)

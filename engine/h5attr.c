@@ -4,6 +4,19 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* Create attribute `name` of type t over space sp (taken: closed here) and
+ * write buf: 0, or 1 when HDF5 failed. */
+static int write_attr(hid_t obj, const char *name, hid_t t, hid_t sp, const void *buf)
+{
+    hid_t a = sp < 0 ? -1 : H5Acreate2(obj, name, t, sp, H5P_DEFAULT, H5P_DEFAULT);
+    herr_t rc = a < 0 ? -1 : H5Awrite(a, t, buf);
+    if (a >= 0)
+        H5Aclose(a);
+    if (sp >= 0)
+        H5Sclose(sp);
+    return rc < 0;
+}
+
 /* A fixed-length string attribute of `size` bytes (0: the value's own). */
 int h5a_str_sized(hid_t obj, const char *name, const char *val, size_t size)
 {
@@ -15,15 +28,10 @@ int h5a_str_sized(hid_t obj, const char *name, const char *val, size_t size)
     hid_t t = H5Tcopy(H5T_C_S1);
     H5Tset_size(t, n);
     H5Tset_strpad(t, H5T_STR_NULLTERM);
-    hid_t sp = H5Screate(H5S_SCALAR);
-    hid_t a = H5Acreate2(obj, name, t, sp, H5P_DEFAULT, H5P_DEFAULT);
-    herr_t rc = a < 0 ? -1 : H5Awrite(a, t, buf);
-    if (a >= 0)
-        H5Aclose(a);
-    H5Sclose(sp);
+    int rc = write_attr(obj, name, t, H5Screate(H5S_SCALAR), buf);
     H5Tclose(t);
     free(buf);
-    return rc < 0;
+    return rc;
 }
 
 int h5a_str(hid_t obj, const char *name, const char *val)
@@ -33,13 +41,8 @@ int h5a_str(hid_t obj, const char *name, const char *val)
 
 int h5a_num(hid_t obj, const char *name, hid_t type, const void *val, hsize_t n)
 {
-    hid_t sp = n == 1 ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &n, NULL);
-    hid_t a = H5Acreate2(obj, name, type, sp, H5P_DEFAULT, H5P_DEFAULT);
-    herr_t rc = a < 0 ? -1 : H5Awrite(a, type, val);
-    if (a >= 0)
-        H5Aclose(a);
-    H5Sclose(sp);
-    return rc < 0;
+    return write_attr(obj, name, type,
+                      n == 1 ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &n, NULL), val);
 }
 
 int h5a_strs(hid_t obj, const char *name, const char *const *vals, int n)
@@ -56,15 +59,20 @@ int h5a_strs(hid_t obj, const char *name, const char *const *vals, int n)
     hid_t t = H5Tcopy(H5T_C_S1);
     H5Tset_size(t, w);
     hsize_t dn = (hsize_t)n;
-    hid_t sp = H5Screate_simple(1, &dn, NULL);
-    hid_t a = H5Acreate2(obj, name, t, sp, H5P_DEFAULT, H5P_DEFAULT);
-    herr_t rc = a < 0 ? -1 : H5Awrite(a, t, buf);
-    if (a >= 0)
-        H5Aclose(a);
-    H5Sclose(sp);
+    int rc = write_attr(obj, name, t, H5Screate_simple(1, &dn, NULL), buf);
     H5Tclose(t);
     free(buf);
-    return rc < 0;
+    return rc;
+}
+
+int h5a_str_vl(hid_t obj, const char *name, const char *val)
+{
+    hid_t t = H5Tcopy(H5T_C_S1);
+    H5Tset_size(t, H5T_VARIABLE);
+    H5Tset_cset(t, H5T_CSET_UTF8);
+    int rc = write_attr(obj, name, t, H5Screate(H5S_SCALAR), &val);
+    H5Tclose(t);
+    return rc;
 }
 
 int h5a_unit(hid_t d, const char *unit)

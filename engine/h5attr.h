@@ -21,6 +21,9 @@ int h5a_str(hid_t obj, const char *name, const char *val);
 int h5a_num(hid_t obj, const char *name, hid_t type, const void *val, hsize_t n);
 /* An array of n fixed-width strings, as wide as the longest plus its NUL. */
 int h5a_strs(hid_t obj, const char *name, const char *const *vals, int n);
+/* A variable-length UTF-8 string attribute (h5py reads it as str, not bytes:
+ * readers built on it, such as MDAnalysis, compare units with str). */
+int h5a_str_vl(hid_t obj, const char *name, const char *val);
 /* The H5MD `unit` attribute of a dataset (nothing for unit NULL or ""). */
 int h5a_unit(hid_t d, const char *unit);
 

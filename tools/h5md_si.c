@@ -80,23 +80,6 @@ static int read_boundary(si_job *j, char bnd[3][16])
     return rc;
 }
 
-/* The H5MD unit attribute as a variable-length string: readers built on
- * h5py (MDAnalysis) compare it with str, and h5py hands fixed-length
- * strings back as bytes. */
-static int unit_attr(hid_t d, const char *unit)
-{
-    hid_t t = H5Tcopy(H5T_C_S1), sp = H5Screate(H5S_SCALAR);
-    H5Tset_size(t, H5T_VARIABLE);
-    H5Tset_cset(t, H5T_CSET_UTF8);
-    hid_t a = H5Acreate2(d, "unit", t, sp, H5P_DEFAULT, H5P_DEFAULT);
-    int rc = a < 0 || H5Awrite(a, t, &unit) < 0;
-    if (a >= 0)
-        H5Aclose(a);
-    H5Sclose(sp);
-    H5Tclose(t);
-    return rc;
-}
-
 /* A dataset value[T][dims...] of `type` under loc, chunked one frame each. */
 static hid_t make_series(hid_t loc, const char *name, hid_t type, int rank, const hsize_t *dims)
 {
@@ -127,7 +110,7 @@ static int write_clock(si_job *j, hid_t g, const double *t_tau)
     }
     bad = bad || H5Dwrite(ds, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, step) < 0 ||
           H5Dwrite(dt, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, ts) < 0 ||
-          unit_attr(dt, "s");
+          h5a_str_vl(dt, "unit", "s");
     free(step);
     free(ts);
     if (ds >= 0)
@@ -147,7 +130,7 @@ static int write_particles(si_job *j, int set, const char *name, double scale, c
     hsize_t dims[3] = {T, n, 3}, one[3] = {1, n, 3}, start[3] = {0, 0, 0};
     hid_t d = g >= 0 ? make_series(g, "value", H5T_NATIVE_FLOAT, 3, dims) : -1;
     float *buf = malloc(3 * n * sizeof *buf);
-    int rc = g < 0 || d < 0 || !buf || unit_attr(d, unit) || write_clock(j, g, t_tau);
+    int rc = g < 0 || d < 0 || !buf || h5a_str_vl(d, "unit", unit) || write_clock(j, g, t_tau);
     hid_t fs = d >= 0 ? H5Dget_space(d) : -1, ms = H5Screate_simple(3, one, NULL);
     for (size_t k = 0; !rc && k < T; k++) {
         if (h5r_read_frame(j->in, set, k, buf, j->err, j->errlen)) {
@@ -194,7 +177,7 @@ static int write_box(si_job *j, const double *t_tau)
     hid_t d = e >= 0 ? make_series(e, "value", H5T_NATIVE_DOUBLE, 3, dims) : -1;
     double *v = calloc(9 * T, sizeof *v);
     rc = b < 0 || e < 0 || d < 0 || !v || h5a_num(b, "dimension", H5T_NATIVE_INT, &dim, 1) ||
-         h5a_strs(b, "boundary", bv, 3) || unit_attr(d, "nm") || write_clock(j, e, t_tau);
+         h5a_strs(b, "boundary", bv, 3) || h5a_str_vl(d, "unit", "nm") || write_clock(j, e, t_tau);
     for (size_t k = 0; !rc && k < T; k++)
         for (int a = 0; a < 3; a++)
             v[9 * k + 4 * a] = j->info->edges[a] * j->len_nm;
